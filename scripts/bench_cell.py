@@ -1,0 +1,60 @@
+"""Raw speed of the cell: microseconds per mj_step in free space and in wall contact.
+
+Prints, from one run on this machine: us per step for the arm holding still above the hole,
+for the peg pressed against the bore wall (20 N), and sliding along it under a screw twist;
+and the realtime factor (timestep / step time) of each.
+
+Run: python scripts/bench_cell.py [--robot irb1200_5_09] [--steps 5000]
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import mujoco
+
+from screwbench import CellConfig, build_cell
+from screwbench.friction_probe import press_against_wall
+
+
+def _time_steps(model: mujoco.MjModel, data: mujoco.MjData, steps: int) -> float:
+    """Seconds per mj_step, best of three batches."""
+    best = float("inf")
+    for _ in range(3):
+        start = time.perf_counter()
+        for _ in range(steps):
+            mujoco.mj_step(model, data)
+        best = min(best, (time.perf_counter() - start) / steps)
+    return best
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--robot", default="irb1200_5_09")
+    parser.add_argument("--steps", type=int, default=5000)
+    args = parser.parse_args()
+    cell = build_cell(CellConfig(robot=args.robot))
+    m = cell.model
+    dt = m.opt.timestep
+
+    free = cell.make_data()
+    t_free = _time_steps(m, free, args.steps)
+
+    pressed = cell.make_data()
+    press_against_wall(cell, pressed, 20.0, 0.01)
+    for _ in range(300):
+        mujoco.mj_step(m, pressed)
+    ncon = pressed.ncon
+    t_contact = _time_steps(m, pressed, args.steps)
+
+    print(f"cell {cell.profile.name}: timestep {dt * 1e3:g} ms, {cell.config.hole_facets} "
+          f"wall facets, {m.npair} peg/hole pairs, nv = {m.nv}")
+    print(f"  free space   : {t_free * 1e6:7.1f} us/step  realtime x{dt / t_free:6.1f}")
+    print(f"  wall contact : {t_contact * 1e6:7.1f} us/step  realtime x{dt / t_contact:6.1f}"
+          f"  ({ncon} contacts, peg pressed at 20 N)")
+    print(f"  contact / free step cost ratio: {t_contact / t_free:.2f}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,19 @@
+"""screwbench: a headless MuJoCo testbench for screw insertion in peg-in-hole assembly."""
+
+from screwbench.cell import Cell, CellConfig, ContactConfig, build_cell
+from screwbench.errors import ConfigError, RobotModelError, ScrewbenchError, SimulationError
+from screwbench.sensor import SensorConfig, WrenchReader
+
+__all__ = [
+    "Cell",
+    "CellConfig",
+    "ConfigError",
+    "ContactConfig",
+    "RobotModelError",
+    "ScrewbenchError",
+    "SensorConfig",
+    "SimulationError",
+    "WrenchReader",
+    "build_cell",
+]
+__version__ = "0.1.0"

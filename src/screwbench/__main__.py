@@ -1,0 +1,5 @@
+import sys
+
+from screwbench.cli import main
+
+sys.exit(main())

@@ -1,0 +1,182 @@
+"""Friction reallocation under a screw twist (Eq. 6-10), measured through the F/T sensor.
+
+The arm holds the inserted peg against the hole wall (a set-point beyond the wall under which
+the servos push with a pure lateral force) and drives it along a screw twist of pitch h about
+its own axis: axial speed v_a, spin w = v_a / h. Sliding friction then splits into an axial
+part f_a and a tangential part f_t. Nothing here imposes Eq. 9: the split comes from MuJoCo's
+friction cone following the slip direction.
+
+Everything is read from the F/T sensor (tool frame, at the tip): f_a = |F_z|, f_t = |M_z| / r
+(the tangential friction's moment about the peg axis), and N from the lateral force, which is
+the normal force and f_t at right angles: N = sqrt(F_x^2 + F_y^2 - f_t^2). The contact's azimuth
+need not be known (a peg turned by friction settles a little around the bore).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from screwbench.cell import Cell
+from screwbench.cell_probe import place_tool
+
+
+@dataclass(frozen=True)
+class ScrewSlideResult:
+    """Mean wrench components over the steady part of a screw slide.
+
+    Attributes:
+        r_over_h: the twist's screw parameter k = r/h (0 = linear slide).
+        normal_n: N, the wall's normal force on the peg.
+        axial_n: f_a = |F_z|.
+        tangential_n: f_t = |M_z| / r.
+        fz_n: signed F_z (negative: friction against insertion).
+        slip_ratio: measured tangential / axial slip speed of the peg surface at the wall (the
+            twist actually achieved, for comparison with r_over_h).
+    """
+
+    r_over_h: float
+    normal_n: float
+    axial_n: float
+    tangential_n: float
+    fz_n: float
+    slip_ratio: float
+
+    @property
+    def mu_a(self) -> float:
+        """Equivalent axial friction coefficient f_a / N (Eq. 7)."""
+        return self.axial_n / self.normal_n
+
+    @property
+    def mu_t(self) -> float:
+        """Equivalent tangential friction coefficient f_t / N (Eq. 8)."""
+        return self.tangential_n / self.normal_n
+
+
+def _press_offset(cell: Cell, q: np.ndarray, force_world: np.ndarray) -> np.ndarray:
+    """Set-point twist (world-aligned, at the tool) under which the servos push with a pure
+    force `force_world` at the tool point: delta = C (F, 0), C = J Kp^-1 J^T.
+
+    A pure force keeps the peg parallel to the wall; a translation-only set-point would also
+    twist the peg through the arm's compliance coupling and wedge it in two-point contact.
+    """
+    J = cell.kinematics.tool_jacobian(q, "world_aligned")
+    kp = cell.model.actuator_gainprm[cell.actuator_ids, 0]
+    compliance = J @ np.diag(1.0 / kp) @ J.T
+    return compliance @ np.r_[force_world, np.zeros(3)]
+
+
+def press_against_wall(
+    cell: Cell, data: mujoco.MjData, normal_force_n: float, depth_m: float
+) -> np.ndarray:
+    """Place the peg on the hole axis at `depth_m` and set the servos to push it against the
+    wall on the hole's +x side with a pure force of about `normal_force_n`.
+
+    Returns:
+        The set-point twist (world-aligned, at the tool) that produces the push.
+    """
+    q = place_tool(cell, data, _screw_pose(cell, depth_m, 0.0))
+    offset = _press_offset(cell, q, normal_force_n * cell.T_world_hole[:3, 0])
+    data.ctrl[cell.actuator_ids] = cell.kinematics.solve_ik(
+        _screw_pose(cell, depth_m, 0.0, offset), q
+    )
+    return offset
+
+
+def _screw_pose(
+    cell: Cell, depth_m: float, angle_rad: float, offset: np.ndarray | None = None
+) -> np.ndarray:
+    """Tool pose on the hole axis at `depth_m`, turned `angle_rad` about the axis, then moved
+    by a world-aligned twist `offset` (v; w) about the tool point."""
+    T = cell.T_world_tool_at_depth(depth_m)
+    T[:3, :3] = T[:3, :3] @ _rotation(np.array([0.0, 0.0, 1.0]) * angle_rad)
+    if offset is not None:
+        T[:3, 3] += offset[:3]
+        T[:3, :3] = _rotation(offset[3:]) @ T[:3, :3]
+    return T
+
+
+def _rotation(rotvec: np.ndarray) -> np.ndarray:
+    angle = float(np.linalg.norm(rotvec))
+    if angle == 0.0:
+        return np.eye(3)
+    k = rotvec / angle
+    K = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
+    return np.eye(3) + math.sin(angle) * K + (1 - math.cos(angle)) * K @ K
+
+
+def screw_slide(
+    cell: Cell,
+    r_over_h: float,
+    normal_force_n: float = 20.0,
+    depth_m: float = 0.01,
+    speed_m_s: float = 2e-3,
+    slide_m: float = 2e-3,
+    settle_s: float = 0.3,
+    ramp_s: float = 0.1,
+    update_period_s: float | None = None,
+) -> ScrewSlideResult:
+    """Slide the peg along the wall of the hole (hole +x side) with a screw twist.
+
+    Args:
+        cell: a cell with the hole on its nominal pose.
+        r_over_h: k = r/h of the twist; 0 is a pure axial slide.
+        normal_force_n: the normal force aimed at (see `press_against_wall`); the achieved N
+            is measured, not assumed.
+        depth_m: insertion depth at the start.
+        speed_m_s: axial speed v_a.
+        slide_m: axial travel; the first third is discarded as transient.
+        settle_s: time to press before sliding.
+        ramp_s: the twist's speed ramps up over this time (a step in speed would shake the
+            peg off the wall).
+        update_period_s: how often the joint targets are recomputed by IK (default: every
+            step; coarser updates jerk the servos, and the jerks skew MuJoCo's friction
+            direction, which follows the acceleration residual as much as the slip).
+
+    Returns:
+        Mean forces over the last two thirds of the slide, from the sensor reader.
+    """
+    m = cell.model
+    data = cell.make_data()
+    reader = cell.wrench_reader()
+    r = 0.5 * cell.config.peg_diameter_m
+    offset = press_against_wall(cell, data, normal_force_n, depth_m)
+    substeps = max(1, int(round((update_period_s or m.opt.timestep) / m.opt.timestep)))
+    for _ in range(int(round(settle_s / m.opt.timestep))):
+        mujoco.mj_step(m, data)
+    spin = speed_m_s * r_over_h / r  # w = v_a / h, h = r / k
+    duration = slide_m / speed_m_s + ramp_s / 2
+
+    def travel(t: float) -> float:
+        """Axial travel (m) at time t of a speed ramped linearly over ramp_s."""
+        if t < ramp_s:
+            return 0.5 * speed_m_s * t * t / ramp_s
+        return speed_m_s * (t - 0.5 * ramp_s)
+
+    updates = int(round(duration / (substeps * m.opt.timestep)))
+    samples = []
+    q = data.ctrl[cell.actuator_ids].copy()
+    twist = np.zeros(6)
+    for k in range(1, updates + 1):
+        t = k * substeps * m.opt.timestep
+        q = cell.kinematics.solve_ik(
+            _screw_pose(cell, depth_m + travel(t), spin / speed_m_s * travel(t), offset), q
+        )
+        data.ctrl[cell.actuator_ids] = q
+        for _ in range(substeps):
+            mujoco.mj_step(m, data)
+        wrench = cell.read_wrench(data, reader)
+        if k > updates // 3:
+            f_t = abs(wrench[5]) / r
+            normal = math.sqrt(max(wrench[0] ** 2 + wrench[1] ** 2 - f_t**2, 0.0))
+            # Slip of the peg surface at the wall (hole +x side), for the record.
+            mujoco.mj_objectVelocity(m, data, mujoco.mjtObj.mjOBJ_SITE, cell.tool_site, twist, 1)
+            slip_t, slip_a = r * twist[2], twist[5]
+            samples.append([normal, abs(wrench[2]), f_t, wrench[2], slip_t, slip_a])
+    normal, f_a, f_t, fz, slip_t, slip_a = np.mean(samples, axis=0)
+    return ScrewSlideResult(
+        r_over_h, float(normal), float(f_a), float(f_t), float(fz), float(abs(slip_t / slip_a))
+    )
