@@ -48,11 +48,15 @@ def main() -> None:
     ncon = pressed.ncon
     t_contact = _time_steps(m, pressed, args.steps)
 
-    print(f"cell {cell.profile.name}: timestep {dt * 1e3:g} ms, {cell.config.hole_facets} "
-          f"wall facets, {m.npair} peg/hole pairs, nv = {m.nv}")
+    print(
+        f"cell {cell.profile.name}: timestep {dt * 1e3:g} ms, {cell.config.hole_facets} "
+        f"wall facets, {m.npair} peg/hole pairs, nv = {m.nv}"
+    )
     print(f"  free space   : {t_free * 1e6:7.1f} us/step  realtime x{dt / t_free:6.1f}")
-    print(f"  wall contact : {t_contact * 1e6:7.1f} us/step  realtime x{dt / t_contact:6.1f}"
-          f"  ({ncon} contacts, peg pressed at 20 N)")
+    print(
+        f"  wall contact : {t_contact * 1e6:7.1f} us/step  realtime x{dt / t_contact:6.1f}"
+        f"  ({ncon} contacts, peg pressed at 20 N)"
+    )
     print(f"  contact / free step cost ratio: {t_contact / t_free:.2f}")
 
 

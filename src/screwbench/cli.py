@@ -28,12 +28,10 @@ def _cell_check(args: argparse.Namespace) -> int:
         Path(args.export_xml).write_text(cell.spec.to_xml())
     data = cell.make_data()
     s = 15e-6
-    # Face normals and polygon vertices alternate (a round peg sees the same clearance).
+    # 8 directions on face normals, 8 towards polygon vertices (a round peg sees ~the same).
     n = cfg.hole_facets
-    clearances = [
-        probe.radial_clearance_m(cell, data, k * math.pi / n, probe_offset_m=s)
-        for k in range(0, 2 * n, max(1, n // 8))
-    ]
+    azimuths = [k * math.pi / 8 + (math.pi / n if k % 2 else 0.0) for k in range(16)]
+    clearances = [probe.radial_clearance_m(cell, data, a, probe_offset_m=s) for a in azimuths]
     pen = [probe.side_load_penetration(cell, load).max_penetration_m for load in (10.0, 100.0)]
     agree = probe.kinematic_agreement(cell, samples=100)
     k = 1.0
