@@ -44,3 +44,11 @@ def test_pyramidal_cone_misses_eq9(k):
     result = screw_slide(cell, k)
     assert result.mu_a / MU == pytest.approx(1 / math.sqrt(1 + k * k), rel=0.03)
     assert result.tangential_n / result.axial_n == pytest.approx(k, rel=0.03)
+
+
+@pytest.mark.parametrize("k", [1.0, 2.0])
+def test_reciprocating_stroke_keeps_eq9(irb_cell, k):
+    # Eq. 42 reverses the spin every motion step; the friction must turn with the slip at
+    # each reversal, or the mean axial friction drifts from Eq. 9 (1 mm strokes at 1 mm/s).
+    result = screw_slide(irb_cell, k, speed_m_s=1e-3, slide_m=3e-3, motion_step_m=1e-3)
+    assert result.mu_a / MU == pytest.approx(1 / math.sqrt(1 + k * k), rel=0.03)

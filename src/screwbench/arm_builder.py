@@ -159,11 +159,22 @@ def servo_gains(
 
 
 def set_servo_gains(
-    spec: mujoco.MjSpec, actuator_names: tuple[str, ...], kp: np.ndarray, kv: np.ndarray
+    spec: mujoco.MjSpec,
+    actuator_names: tuple[str, ...],
+    kp: np.ndarray,
+    kv: np.ndarray,
+    setpoint_filter_s: float | None = None,
 ) -> None:
-    """Write position-servo gains into the actuators of `spec`."""
+    """Write position-servo gains into the actuators of `spec`.
+
+    With `setpoint_filter_s` the set-point passes a first-order filter (MuJoCo `filterexact`
+    actuator dynamics) before the servo acts on it.
+    """
     for name, p, v in zip(actuator_names, kp, kv, strict=True):
         act = spec.actuator(name)
         act.gainprm[0] = p
         act.biasprm[1] = -p
         act.biasprm[2] = -v
+        if setpoint_filter_s is not None:
+            act.dyntype = mujoco.mjtDyn.mjDYN_FILTEREXACT
+            act.dynprm[0] = setpoint_filter_s

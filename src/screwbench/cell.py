@@ -34,6 +34,8 @@ from screwbench.urdf_chain import SerialChain, load_chain
 
 ConeType = Literal["elliptic", "pyramidal"]
 
+PEG_BIT = 4  # collision bit of the peg against the plate geoms (top plate, floor)
+
 
 @dataclass(frozen=True)
 class ContactConfig:
@@ -45,26 +47,26 @@ class ContactConfig:
         timeconst_s: normal solref time constant; None means 2 timesteps, the stiffest value
             MuJoCo accepts.
         dampratio: normal solref damping ratio.
-        solimp: (d0, dwidth, width_m, midpoint, power). d = 0.99 gives a static penetration of
-            ~0.1 um at 20 N and ~0.3 um at 100 N (1.5 % of the 20 um radial clearance). A
-            stiffer d = 0.9999 leaves so little equilibrium penetration (~0.01 um) that MuJoCo's
-            lift of sliding contacts separates the peg from the wall; it then flies free for a
-            step and lands ~F dt^2 / m deep (~10 um at 20 N and 1 ms): a chatter cycle.
-        friction_timeconst_s: solref time constant of the friction rows. The friction's
-            reference deceleration (2 / tau) v_slip is what MuJoCo's convex cone trades against
-            the normal constraint (the lift of sliding contacts, ~2 mu v tau_n^2 / tau_f); a
-            slow friction reference keeps that lift far below the equilibrium penetration.
-        impratio: friction-to-normal impedance ratio. Large enough that sliding friction still
-            saturates at mu N under the slow friction reference (window: lift-off bound x
-            impratio / mu^2).
+        solimp: (d0, dwidth, width_m, midpoint, power). d ramps from 0.9 at touch to 0.999 at
+            2 um: soft enough near touch that the equilibrium penetration (~0.6 um at 10 N)
+            dwarfs MuJoCo's lift of sliding contacts, stiff beyond so that 100 N press only
+            ~1.4 um in (7 % of the 20 um radial clearance). A uniformly stiff d = 0.9999 leaves
+            ~0.01 um of equilibrium penetration; the lift then separates the peg from the wall,
+            it flies free for a step and lands ~F dt^2 / m deep (~10 um at 20 N, 1 ms): chatter.
+        friction_timeconst_s: solref time constant of the friction rows. MuJoCo's friction
+            points along the residual (2 / tau_f) v_slip + (unconstrained acceleration): a fast
+            reference keeps it on the slip when the slip turns (Eq. 42 reversals), a slow one
+            keeps the lift of sliding contacts small. 20 ms does both at 5-60 N, 1 mm/s.
+        impratio: friction-to-normal impedance ratio; large enough that sliding friction
+            saturates at exactly mu N.
         margin_m: contact margin (0: contacts act on touch).
     """
 
     cone: ConeType = "elliptic"
     timeconst_s: float | None = None
     dampratio: float = 1.0
-    solimp: tuple[float, float, float, float, float] = (0.99, 0.99, 1e-6, 0.5, 2.0)
-    friction_timeconst_s: float = 0.5
+    solimp: tuple[float, float, float, float, float] = (0.9, 0.999, 2e-6, 0.5, 2.0)
+    friction_timeconst_s: float = 0.02
     impratio: float = 10.0
     margin_m: float = 0.0
 
@@ -112,6 +114,9 @@ class CellConfig:
         peg_tilt_azimuth_rad: direction of the peg tilt's rotation axis.
         approach_height_m: height of the peg's nose above the chamfer top at home.
         timestep_s: MuJoCo timestep.
+        setpoint_filter_s: time constant of a first-order filter on the joint set-points (the
+            robot controller's interpolator; a controller updating every few ms then moves the
+            servos smoothly). None: set-points act at once.
         sensor: the F/T sensor.
         contact: the peg/hole contact model.
         gravity: whether gravity acts (m/s^2 along world -z).
@@ -135,6 +140,7 @@ class CellConfig:
     peg_tilt_azimuth_rad: float = 0.0
     approach_height_m: float = 0.005
     timestep_s: float = 0.001
+    setpoint_filter_s: float | None = None
     sensor: SensorConfig = field(default_factory=SensorConfig)
     contact: ContactConfig = field(default_factory=ContactConfig)
     gravity: bool = True
@@ -172,6 +178,8 @@ class CellConfig:
             )
         if not self.friction >= 0:
             raise ConfigError(f"{prefix}.friction", f"must be >= 0, got {self.friction}")
+        if self.setpoint_filter_s is not None and not self.setpoint_filter_s > 0:
+            raise ConfigError(f"{prefix}.setpoint_filter_s", "must be > 0 or null")
         if not self.approach_height_m >= 0:
             raise ConfigError(f"{prefix}.approach_height_m", "must be >= 0")
         self.sensor.validate(f"{prefix}.sensor")
@@ -291,15 +299,17 @@ class Cell:
 
     def depth_m(self, data: mujoco.MjData) -> float:
         """Position of the true peg tip along the actual hole axis, below the chamfer bottom."""
-        tip_hole = np.linalg.solve(self.T_world_hole, np.r_[data.site_xpos[self.peg_tip_site], 1])
-        return float(tip_hole[2])
+        offset = data.site_xpos[self.peg_tip_site] - self.T_world_hole[:3, 3]
+        return float(offset @ self.T_world_hole[:3, 2])
 
     def T_world_tool_at_depth(self, depth_m: float, lateral_m=(0.0, 0.0)) -> np.ndarray:
         """Nominal tool pose on the nominal hole axis at `depth_m` (+ a lateral offset)."""
         return self.T_world_hole_nominal @ _pose(np.eye(3), np.r_[lateral_m, depth_m])
 
 
-def _add_hole(body: mujoco.MjsBody, cfg: CellConfig, part: mujoco.MjsDefault) -> None:
+def _add_hole(
+    body: mujoco.MjsBody, cfg: CellConfig, part: mujoco.MjsDefault, plate: mujoco.MjsDefault
+) -> None:
     """Wall, chamfer, top plate and floor boxes of the hole, in the hole frame."""
     R = 0.5 * cfg.hole_diameter_m
     n = cfg.hole_facets
@@ -320,7 +330,7 @@ def _add_hole(body: mujoco.MjsBody, cfg: CellConfig, part: mujoco.MjsDefault) ->
     c, a = cfg.hole_chamfer_m, cfg.hole_chamfer_angle_rad
     ledge = 50e-6
     c_depth = c / math.tan(a)
-    nc = max(8, n // 2)
+    nc = 8  # the 15 mm spherical nose leads itself in; the chamfer only meets large offsets
     slope = c / math.sin(a)
     for i in range(nc):
         th = 2 * math.pi * i / nc
@@ -346,7 +356,7 @@ def _add_hole(body: mujoco.MjsBody, cfg: CellConfig, part: mujoco.MjsDefault) ->
         radial = np.array([math.cos(th), math.sin(th), 0.0])
         body.add_geom(
             name=f"top_{i}",
-            default=part,
+            default=plate,
             type=mujoco.mjtGeom.mjGEOM_BOX,
             size=[top_w / 2, (top_r + top_w) * math.tan(math.pi / 8), top_t / 2],
             pos=(top_r + top_w / 2) * radial + [0, 0, -c_depth + top_t / 2],
@@ -354,7 +364,7 @@ def _add_hole(body: mujoco.MjsBody, cfg: CellConfig, part: mujoco.MjsDefault) ->
         )
     body.add_geom(
         name="floor",
-        default=part,
+        default=plate,
         type=mujoco.mjtGeom.mjGEOM_BOX,
         size=[R + wall_t, R + wall_t, 0.005],
         pos=[0, 0, depth + 0.005],
@@ -405,6 +415,15 @@ def build_cell(config: CellConfig | None = None) -> Cell:
     part.geom.contype = 0
     part.geom.conaffinity = 0
     part.geom.density = 0
+    # The top plate and the floor are met head-on, never slid along: the default collision
+    # pipeline (with its broad phase) handles them, with the pair's normal parameters.
+    plate = spec.add_default("plate", part)
+    plate.geom.contype = 0
+    plate.geom.conaffinity = PEG_BIT
+    plate.geom.condim = 3
+    plate.geom.friction = [cfg.friction, 0.0, 0.0]
+    plate.geom.solref = [cfg.contact.timeconst_s or 2 * cfg.timestep_s, cfg.contact.dampratio]
+    plate.geom.solimp = list(cfg.contact.solimp)
     part.geom.rgba = [0.75, 0.77, 0.8, 1.0]
     arm = arm_builder.add_arm(spec, chain, profile)
 
@@ -439,6 +458,7 @@ def build_cell(config: CellConfig | None = None) -> Cell:
         size=[cfg.peg_diameter_m / 2 - cfg.contact.margin_m, 0, 0],
         fromto=[*top, *tip],
         density=cfg.peg_density_kg_m3,
+        contype=PEG_BIT,
         rgba=[0.6, 0.65, 0.75, 1],
     )
     peg.add_site(
@@ -464,9 +484,11 @@ def build_cell(config: CellConfig | None = None) -> Cell:
     hole = spec.worldbody.add_body(
         name="hole", pos=T_world_hole[:3, 3], quat=arm_builder.mat_to_quat(T_world_hole[:3, :3])
     )
-    _add_hole(hole, cfg, part)
+    _add_hole(hole, cfg, part, plate)
     contact = cfg.contact
     for geom in hole.geoms:
+        if geom.classname.name != "part":
+            continue
         spec.add_pair(
             name=f"peg-{geom.name}",
             geomname1="peg",
@@ -505,7 +527,7 @@ def build_cell(config: CellConfig | None = None) -> Cell:
         raise RobotModelError(
             f"robot: home pose above the hole is outside {profile.name}'s joint limits"
         )
-    spec.add_key(name="home", qpos=q_home, ctrl=q_home)
+    key = spec.add_key(name="home", qpos=q_home, ctrl=q_home)
 
     # Servo gains from the joint inertia at home (armature included).
     model = spec.compile()
@@ -517,7 +539,9 @@ def build_cell(config: CellConfig | None = None) -> Cell:
     kp, kv = arm_builder.servo_gains(
         np.diag(M).copy(), profile.servo_hz, profile.servo_damping_ratio
     )
-    arm_builder.set_servo_gains(spec, arm.actuator_names, kp, kv)
+    arm_builder.set_servo_gains(spec, arm.actuator_names, kp, kv, cfg.setpoint_filter_s)
+    if cfg.setpoint_filter_s is not None:
+        key.act = q_home  # the filtered set-point starts at home too
     model = spec.compile()
     return Cell(
         cfg,

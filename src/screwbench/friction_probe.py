@@ -69,6 +69,14 @@ def _press_offset(cell: Cell, q: np.ndarray, force_world: np.ndarray) -> np.ndar
     return compliance @ np.r_[force_world, np.zeros(3)]
 
 
+def _angle(travel_m: float, rad_per_m: float, motion_step_m: float | None) -> float:
+    """Spin angle after `travel_m`: continuous, or a triangle wave of Eq. 42 strokes."""
+    if motion_step_m is None:
+        return rad_per_m * travel_m
+    phase = travel_m % (2 * motion_step_m)
+    return rad_per_m * (phase if phase <= motion_step_m else 2 * motion_step_m - phase)
+
+
 def press_against_wall(
     cell: Cell, data: mujoco.MjData, normal_force_n: float, depth_m: float
 ) -> np.ndarray:
@@ -118,6 +126,7 @@ def screw_slide(
     settle_s: float = 0.3,
     ramp_s: float = 0.1,
     update_period_s: float | None = None,
+    motion_step_m: float | None = None,
 ) -> ScrewSlideResult:
     """Slide the peg along the wall of the hole (hole +x side) with a screw twist.
 
@@ -135,6 +144,8 @@ def screw_slide(
         update_period_s: how often the joint targets are recomputed by IK (default: every
             step; coarser updates jerk the servos, and the jerks skew MuJoCo's friction
             direction, which follows the acceleration residual as much as the slip).
+        motion_step_m: if given, the twist reverses its spin every `motion_step_m` of axial
+            travel (the reciprocating stroke of Eq. 42); else it turns one way throughout.
 
     Returns:
         Mean forces over the last two thirds of the slide, from the sensor reader.
@@ -163,7 +174,13 @@ def screw_slide(
     for k in range(1, updates + 1):
         t = k * substeps * m.opt.timestep
         q = cell.kinematics.solve_ik(
-            _screw_pose(cell, depth_m + travel(t), spin / speed_m_s * travel(t), offset), q
+            _screw_pose(
+                cell,
+                depth_m + travel(t),
+                _angle(travel(t), spin / speed_m_s, motion_step_m),
+                offset,
+            ),
+            q,
         )
         data.ctrl[cell.actuator_ids] = q
         for _ in range(substeps):

@@ -37,6 +37,8 @@ class SensorConfig:
         cutoff_hz: first-order low-pass cutoff (None = unfiltered).
         seed: noise generator seed.
         tool_mass_error_kg: error of the tool-load model used for the tare (0 = exact).
+        bias: zero offset added to the raw reading (F_x, F_y, F_z in N, M_x, M_y, M_z in N m,
+            site frame): a drift the controller does not know about.
     """
 
     mass_kg: float = 0.9
@@ -48,6 +50,7 @@ class SensorConfig:
     cutoff_hz: float | None = None
     seed: int = 0
     tool_mass_error_kg: float = 0.0
+    bias: tuple[float, float, float, float, float, float] = (0.0,) * 6
 
     def validate(self, prefix: str = "sensor") -> None:
         """Raise `ConfigError` naming the first out-of-range field."""
@@ -64,7 +67,7 @@ class SensorConfig:
 class WrenchReader:
     """Raw sensor readings -> environment wrench on the peg in the tool frame.
 
-    Pipeline per sample: raw + noise -> saturation at the range -> first-order low-pass ->
+    Pipeline per sample: raw + bias + noise -> saturation at the range -> first-order low-pass ->
     tool-load tare -> sign flip (environment on peg) -> tool frame, moments about `point`.
 
     Args:
@@ -96,10 +99,26 @@ class WrenchReader:
         # The moment point in the site frame.
         self.point_site_m = np.asarray(T_site_tool, float)[:3, 3] + self.R_site_tool @ point
         self.gravity_world = np.asarray(gravity_world, float)
+        self.weight_world = self.tool_mass_kg * self.gravity_world
+        # Linear maps of the pipeline after the filter (see `read`):
+        #   rest reading of the tool load  = C w,  C = [-I; -[c]x], w = weight in site frame,
+        #   environment wrench at the point = A (reading - rest), with F = -f and
+        #   M_p = -m - p x F = -m + [p]x f about the point p (site frame), rotated by R^T:
+        #   A = [[-R^T, 0], [R^T [p]x, -R^T]], R = R_site_tool.
+        R_ts = self.R_site_tool.T
+        self.A = np.zeros((6, 6))
+        self.A[:3, :3] = -R_ts
+        self.A[3:, :3] = R_ts @ _skew(self.point_site_m)
+        self.A[3:, 3:] = -R_ts
+        C = np.vstack([-np.eye(3), -_skew(self.tool_com_site_m)])
+        self.AC = self.A @ C
+        self.bias = np.asarray(config.bias, float)
+        self.has_bias = bool(self.bias.any())
         self.range = np.r_[np.full(3, config.force_range_n), np.full(3, config.torque_range_nm)]
         self.noise_std = np.r_[
             np.full(3, config.force_noise_std_n), np.full(3, config.torque_noise_std_nm)
         ]
+        self.has_noise = bool(self.noise_std.any())
         if config.cutoff_hz is None:
             self.alpha = 1.0
         else:
@@ -127,20 +146,22 @@ class WrenchReader:
             (F_x, F_y, F_z, M_x, M_y, M_z) of the environment on the peg, tool frame, moments
             about the chosen point (N, N m).
         """
-        raw = np.r_[force_site_raw, torque_site_raw]
-        if self.noise_std.any():
-            raw = raw + self.rng.normal(0.0, 1.0, 6) * self.noise_std
-        self.saturated = bool(np.any(np.abs(raw) > self.range))
-        raw = np.clip(raw, -self.range, self.range)
+        raw = np.concatenate((force_site_raw, torque_site_raw))
+        if self.has_bias:
+            raw += self.bias
+        if self.has_noise:
+            raw += self.rng.normal(0.0, 1.0, 6) * self.noise_std
+        self.saturated = bool((np.abs(raw) > self.range).any())
+        clipped = np.minimum(np.maximum(raw, -self.range), self.range) if self.saturated else raw
         if self.filtered is None:
-            self.filtered = raw
+            self.filtered = clipped
         else:
-            self.filtered = self.filtered + self.alpha * (raw - self.filtered)
-        weight_site = np.asarray(R_world_site, float).T @ (self.tool_mass_kg * self.gravity_world)
-        rest_force = -weight_site
-        rest_torque = -np.cross(self.tool_com_site_m, weight_site)
-        force_env = -(self.filtered[:3] - rest_force)
-        torque_env_site = -(self.filtered[3:] - rest_torque)
-        torque_env_point = torque_env_site - np.cross(self.point_site_m, force_env)
-        R = self.R_site_tool.T
-        return np.r_[R @ force_env, R @ torque_env_point]
+            self.filtered += self.alpha * (clipped - self.filtered)
+        # wrench_env = A (filtered - rest), rest = C (R_world_site^T m g): both maps are fixed.
+        weight_site = np.asarray(R_world_site).T @ self.weight_world
+        return self.A @ self.filtered - self.AC @ weight_site
+
+
+def _skew(v: np.ndarray) -> np.ndarray:
+    """Matrix [v]x with [v]x u = v x u."""
+    return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])

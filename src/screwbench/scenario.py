@@ -1,0 +1,327 @@
+"""Scenario files: YAML -> frozen, validated dataclasses (units in the key names).
+
+A scenario has the sections `cell`, `misalignment`, `controller`, `sensor` and `run`, plus
+`name` and `robot`. Unknown keys, wrong types and out-of-range values raise `ConfigError`
+naming the key path; `load_scenario` adds the file name. `--set key.path=value` overrides are
+applied to the YAML tree before validation, so they are checked like the file itself.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import types
+import typing
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Literal
+
+import yaml
+
+from screwbench.cell import CellConfig
+from screwbench.errors import ConfigError
+from screwbench.robots import ROBOT_NAMES
+from screwbench.sensor import SensorConfig
+
+Vec2 = tuple[float, float]
+Vec3 = tuple[float, float, float]
+Vec6 = tuple[float, float, float, float, float, float]
+
+
+@dataclass(frozen=True)
+class CellSection:
+    """Peg and hole (mm). Paper, Section V.C: 29.96 mm aluminium peg, 30.00 mm hole."""
+
+    peg_diameter_mm: float = 29.96
+    peg_length_mm: float = 80.0
+    hole_diameter_mm: float = 30.0
+    hole_depth_mm: float = 60.0
+    hole_chamfer_mm: float = 1.0
+    hole_chamfer_angle_deg: float = 45.0
+    hole_facets: int = 32
+    friction: float = 0.15
+
+
+@dataclass(frozen=True)
+class MisalignmentSection:
+    """Pose errors that the controller does not know (mm, deg)."""
+
+    hole_offset_mm: Vec2 = (0.0, 0.0)
+    hole_tilt_deg: float = 0.0
+    hole_tilt_azimuth_deg: float = 0.0
+    peg_offset_mm: Vec2 = (0.0, 0.0)
+    peg_tilt_deg: float = 0.0
+    peg_tilt_azimuth_deg: float = 0.0
+
+
+@dataclass(frozen=True)
+class ControllerSection:
+    """Eq. 41 admittance and Eq. 42 screw term.
+
+    `stiffness` is K_e = (k_x, k_y, k_z, k_thx, k_thy, k_thz) in mm/N (translations) and
+    deg/(N m) (rotations) per admittance step of `admittance_step_ms`; every control period of
+    `control_period_ms` applies the fraction period / step of it (docs/controller.md);
+    `damping` is B_e in the same units times s; `reference_wrench` is F_ref (N, N m), tool
+    frame.
+    """
+
+    strategy: Literal["linear", "screw"] = "linear"
+    r_over_h: float = 1.0
+    insertion_speed_mm_s: float = 1.0
+    motion_step_mm: float = 1.0
+    stiffness: Vec6 = (0.006, 0.006, 0.01, 0.003, 0.003, 0.003)
+    damping: Vec6 = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    reference_wrench: Vec6 = (0.0, 0.0, -50.0, 0.0, 0.0, 0.0)
+    control_period_ms: float = 4.0
+    admittance_step_ms: float = 40.0
+
+
+@dataclass(frozen=True)
+class SensorSection:
+    """The wrist F/T sensor; `bias_*` is a zero offset the controller does not know."""
+
+    mass_kg: float = 0.9
+    thickness_mm: float = 33.0
+    force_range_n: float = 165.0
+    torque_range_nm: float = 15.0
+    force_noise_n: float = 0.0
+    torque_noise_nm: float = 0.0
+    cutoff_hz: float | None = None
+    bias_n: Vec3 = (0.0, 0.0, 0.0)
+    bias_nm: Vec3 = (0.0, 0.0, 0.0)
+    tool_mass_error_kg: float = 0.0
+
+
+@dataclass(frozen=True)
+class RunSection:
+    """What to simulate and how long.
+
+    `depth_mm` is the peg-tip depth below the chamfer bottom at which the run ends; `window_mm`
+    the depth range of the summary means; `jam_time_s` how long the depth may stall while the
+    axial force holds at the reference before the run is called jammed.
+    """
+
+    depth_mm: float = 30.0
+    window_mm: Vec2 = (22.0, 28.0)
+    timestep_ms: float = 1.0
+    seed: int = 0
+    jam_time_s: float = 2.0
+    approach_mm: float = 1.0
+    max_time_s: float | None = None
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A whole scenario file."""
+
+    name: str = "scenario"
+    robot: str = "irb1200_5_09"
+    cell: CellSection = field(default_factory=CellSection)
+    misalignment: MisalignmentSection = field(default_factory=MisalignmentSection)
+    controller: ControllerSection = field(default_factory=ControllerSection)
+    sensor: SensorSection = field(default_factory=SensorSection)
+    run: RunSection = field(default_factory=RunSection)
+
+    def validate(self) -> None:
+        """Raise `ConfigError` naming the first out-of-range value (key path)."""
+        if self.robot not in ROBOT_NAMES:
+            raise ConfigError("robot", f"unknown robot {self.robot!r}; one of {ROBOT_NAMES}")
+        c, r = self.controller, self.run
+        _positive("controller.insertion_speed_mm_s", c.insertion_speed_mm_s)
+        _positive("controller.motion_step_mm", c.motion_step_mm)
+        _positive("controller.control_period_ms", c.control_period_ms)
+        _positive("controller.admittance_step_ms", c.admittance_step_ms)
+        if c.r_over_h < 0:
+            raise ConfigError("controller.r_over_h", f"must be >= 0, got {c.r_over_h}")
+        if c.strategy == "screw" and c.r_over_h == 0:
+            raise ConfigError("controller.r_over_h", "a screw strategy needs r_over_h > 0")
+        for i, k in enumerate(c.stiffness):
+            if k < 0:
+                raise ConfigError(f"controller.stiffness[{i}]", f"must be >= 0, got {k}")
+        _positive("run.depth_mm", r.depth_mm)
+        _positive("run.timestep_ms", r.timestep_ms)
+        _positive("run.jam_time_s", r.jam_time_s)
+        if not 0 <= r.window_mm[0] < r.window_mm[1] <= r.depth_mm:
+            raise ConfigError(
+                "run.window_mm",
+                f"must satisfy 0 <= lo < hi <= run.depth_mm, got {list(r.window_mm)}",
+            )
+        if c.control_period_ms < r.timestep_ms or not _is_multiple(
+            c.control_period_ms, r.timestep_ms
+        ):
+            raise ConfigError(
+                "controller.control_period_ms",
+                f"must be a multiple of run.timestep_ms ({r.timestep_ms})",
+            )
+        if r.depth_mm > self.cell.hole_depth_mm - 0.5 * self.cell.peg_diameter_mm:
+            raise ConfigError("run.depth_mm", "the peg's nose would hit the hole floor")
+        self.cell_config().validate()
+
+    def cell_config(self) -> CellConfig:
+        """The cell in SI units (validated by `CellConfig.validate`)."""
+        c, m, s = self.cell, self.misalignment, self.sensor
+        return CellConfig(
+            robot=self.robot,
+            peg_diameter_m=c.peg_diameter_mm * 1e-3,
+            peg_length_m=c.peg_length_mm * 1e-3,
+            hole_diameter_m=c.hole_diameter_mm * 1e-3,
+            hole_depth_m=c.hole_depth_mm * 1e-3,
+            hole_chamfer_m=c.hole_chamfer_mm * 1e-3,
+            hole_chamfer_angle_rad=math.radians(c.hole_chamfer_angle_deg),
+            hole_facets=c.hole_facets,
+            friction=c.friction,
+            hole_offset_m=(m.hole_offset_mm[0] * 1e-3, m.hole_offset_mm[1] * 1e-3),
+            hole_tilt_rad=math.radians(m.hole_tilt_deg),
+            hole_tilt_azimuth_rad=math.radians(m.hole_tilt_azimuth_deg),
+            peg_offset_m=(m.peg_offset_mm[0] * 1e-3, m.peg_offset_mm[1] * 1e-3),
+            peg_tilt_rad=math.radians(m.peg_tilt_deg),
+            peg_tilt_azimuth_rad=math.radians(m.peg_tilt_azimuth_deg),
+            approach_height_m=self.run.approach_mm * 1e-3,
+            timestep_s=self.run.timestep_ms * 1e-3,
+            setpoint_filter_s=self.controller.control_period_ms * 1e-3,
+            sensor=SensorConfig(
+                mass_kg=s.mass_kg,
+                thickness_m=s.thickness_mm * 1e-3,
+                force_range_n=s.force_range_n,
+                torque_range_nm=s.torque_range_nm,
+                force_noise_std_n=s.force_noise_n,
+                torque_noise_std_nm=s.torque_noise_nm,
+                cutoff_hz=s.cutoff_hz,
+                seed=self.run.seed,
+                tool_mass_error_kg=s.tool_mass_error_kg,
+                bias=(*s.bias_n, *s.bias_nm),
+            ),
+        )
+
+    def to_dict(self) -> dict[str, Any]:
+        """The resolved scenario as plain YAML/JSON data."""
+        return _plain(dataclasses.asdict(self))
+
+
+def _positive(path: str, value: float) -> None:
+    if not value > 0:
+        raise ConfigError(path, f"must be > 0, got {value}")
+
+
+def _is_multiple(a: float, b: float) -> bool:
+    n = round(a / b)
+    return n >= 1 and abs(n * b - a) <= 1e-9 * a
+
+
+def _plain(value: Any) -> Any:
+    if isinstance(value, dict):
+        return {k: _plain(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    return value
+
+
+def _convert(tp: Any, value: Any, path: str) -> Any:
+    """`value` checked against (and converted to) the annotation `tp`."""
+    origin = typing.get_origin(tp)
+    if dataclasses.is_dataclass(tp):
+        if not isinstance(value, dict):
+            raise ConfigError(path or "<root>", f"must be a mapping, got {type(value).__name__}")
+        fields = {f.name: f for f in dataclasses.fields(tp)}
+        kwargs = {}
+        for key, item in value.items():
+            sub = f"{path}.{key}" if path else str(key)
+            if key not in fields:
+                raise ConfigError(sub, f"unknown key (expected one of {', '.join(fields)})")
+            kwargs[key] = _convert(typing.get_type_hints(tp)[key], item, sub)
+        return tp(**kwargs)
+    if origin is Literal:
+        choices = typing.get_args(tp)
+        if value not in choices:
+            raise ConfigError(path, f"must be one of {', '.join(map(str, choices))}, got {value!r}")
+        return value
+    if origin in (typing.Union, types.UnionType):
+        args = typing.get_args(tp)
+        if value is None and type(None) in args:
+            return None
+        (inner,) = [a for a in args if a is not type(None)]
+        return _convert(inner, value, path)
+    if origin is tuple:
+        args = typing.get_args(tp)
+        if not isinstance(value, (list, tuple)) or len(value) != len(args):
+            raise ConfigError(path, f"must be a list of {len(args)} numbers, got {value!r}")
+        return tuple(
+            _convert(a, v, f"{path}[{i}]") for i, (a, v) in enumerate(zip(args, value, strict=True))
+        )
+    if tp is float:
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise ConfigError(path, f"must be a number, got {value!r}")
+        if not math.isfinite(value):
+            raise ConfigError(path, f"must be finite, got {value!r}")
+        return float(value)
+    if tp is int:
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise ConfigError(path, f"must be an integer, got {value!r}")
+        return value
+    if tp is str:
+        if not isinstance(value, str):
+            raise ConfigError(path, f"must be a string, got {value!r}")
+        return value
+    raise TypeError(f"unsupported annotation {tp!r} at {path}")  # a bug, not bad input
+
+
+def apply_override(tree: dict[str, Any], assignment: str) -> None:
+    """Apply one `key.path=value` override (value parsed as YAML) to a scenario tree."""
+    if "=" not in assignment:
+        raise ConfigError("--set", f"expected key.path=value, got {assignment!r}")
+    key, raw = assignment.split("=", 1)
+    parts = key.strip().split(".")
+    node = tree
+    for part in parts[:-1]:
+        node = node.setdefault(part, {})
+        if not isinstance(node, dict):
+            raise ConfigError(key, "is not a section")
+    try:
+        node[parts[-1]] = yaml.safe_load(raw)
+    except yaml.YAMLError as exc:
+        raise ConfigError(key, f"value is not valid YAML: {raw!r}") from exc
+
+
+def scenario_from_dict(tree: dict[str, Any]) -> Scenario:
+    """Build and validate a scenario from a YAML tree."""
+    scenario = _convert(Scenario, tree, "")
+    scenario.validate()
+    return scenario
+
+
+class ScenarioFileError(ConfigError):
+    """A `ConfigError` that also names the file."""
+
+    def __init__(self, file: Path, error: ConfigError) -> None:
+        self.file = file
+        super().__init__(error.param, error.problem)
+        self.args = (f"{file}: {error.param}: {error.problem}",)
+
+    def __str__(self) -> str:
+        return self.args[0]
+
+
+def load_scenario(path: str | Path, overrides: list[str] | None = None) -> Scenario:
+    """Read, override and validate a scenario file.
+
+    Raises:
+        ScenarioFileError: file missing, not YAML, or any field invalid (message names the file,
+            the key path and the problem on one line).
+    """
+    path = Path(path)
+    try:
+        tree = yaml.safe_load(path.read_text())
+    except FileNotFoundError:
+        raise ScenarioFileError(path, ConfigError("<file>", "not found")) from None
+    except yaml.YAMLError as exc:
+        line = getattr(getattr(exc, "problem_mark", None), "line", None)
+        where = f" at line {line + 1}" if line is not None else ""
+        raise ScenarioFileError(path, ConfigError("<file>", f"not valid YAML{where}")) from None
+    if tree is None:
+        tree = {}
+    try:
+        for assignment in overrides or []:
+            apply_override(tree, assignment)
+        return scenario_from_dict(tree)
+    except ConfigError as exc:
+        raise ScenarioFileError(path, exc) from None

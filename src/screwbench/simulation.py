@@ -1,0 +1,223 @@
+"""Run a scenario: the cell in MuJoCo, the controller every control period, guards, results.
+
+Each control period the loop (1) steps MuJoCo T / dt times with the joint set-points held (the
+cell's set-point filter interpolates them), (2) reads the F/T sensor, (3) asks the controller for
+Delta P, (4) maps it to joint set-points through Pinocchio's tool Jacobian at the set-point.
+Guards end the run as "aborted" (MuJoCo warning, non-finite state, joint limit, protective stop
+when a wrench component reaches the sensor range) or "jammed" (no depth progress for
+`run.jam_time_s` while F_z holds near F_ref); reaching `run.depth_mm` is "inserted".
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import mujoco
+import numpy as np
+
+from screwbench.cell import Cell, build_cell
+from screwbench.controller import (
+    AdmittanceGains,
+    InsertionController,
+    ScrewTerm,
+    cartesian_stiffness,
+    joint_increment,
+    loop_gain,
+)
+from screwbench.scenario import Scenario
+
+COLUMNS = (
+    ["time_s", "depth_mm"]
+    + [f"q{i}_rad" for i in range(1, 7)]
+    + ["fx_n", "fy_n", "fz_n", "mx_nm", "my_nm", "mz_nm"]
+    + ["dx_mm", "dy_mm", "dz_mm", "dthx_deg", "dthy_deg", "dthz_deg"]
+    + ["penetration_mm"]
+)
+
+
+@dataclass
+class RunResult:
+    """What a run produced.
+
+    Attributes:
+        scenario: the resolved scenario.
+        status: "inserted", "jammed" or "aborted".
+        reason: why the run ended, in words.
+        table: one row per control period, columns `COLUMNS` (SI except where named).
+        summary: the summary.json content.
+        cell: the cell it ran in (the recording replays poses from the joint columns).
+    """
+
+    scenario: Scenario
+    status: str
+    reason: str
+    table: np.ndarray
+    summary: dict[str, Any]
+    cell: Cell = field(repr=False)
+
+
+def _gains(s: Scenario) -> AdmittanceGains:
+    c = s.controller
+    return AdmittanceGains.from_paper_units(
+        c.stiffness,
+        c.damping,
+        c.reference_wrench,
+        c.control_period_ms * 1e-3,
+        c.insertion_speed_mm_s * 1e-3,
+        c.admittance_step_ms * 1e-3,
+    )
+
+
+def run_scenario(scenario: Scenario, progress: Callable[[float], None] | None = None) -> RunResult:
+    """Simulate one insertion.
+
+    Args:
+        scenario: a validated scenario.
+        progress: called with the fraction of target depth reached, now and then.
+    """
+    wall_start = time.perf_counter()
+    cell = build_cell(scenario.cell_config())
+    m, kin = cell.model, cell.kinematics
+    data = cell.make_data()
+    gains = _gains(scenario)
+    period = gains.period_s
+    substeps = int(round(period / m.opt.timestep))
+    reader = cell.wrench_reader(sample_period_s=period)
+    c = scenario.controller
+    screw = (
+        ScrewTerm(c.r_over_h, 0.5 * cell.config.peg_diameter_m, c.motion_step_mm * 1e-3)
+        if c.strategy == "screw"
+        else None
+    )
+    controller = InsertionController(gains, screw)
+    kp = m.actuator_gainprm[cell.actuator_ids, 0].copy()
+    gain_eigs = loop_gain(gains, cartesian_stiffness(kin, cell.q_home, kp))
+    mid, half_range = 0.5 * (kin.upper_rad + kin.lower_rad), 0.5 * (kin.upper_rad - kin.lower_rad)
+    inv_max_dq = 1.0 / (kin.velocity_rad_s * period)
+
+    target = scenario.run.depth_mm * 1e-3
+    start_depth = cell.depth_m(data)
+    expected = (target - start_depth) / gains.insertion_speed_m_s
+    max_time = scenario.run.max_time_s or 3.0 * expected + 5.0
+    jam_rows = max(1, int(round(scenario.run.jam_time_s / period)))
+    jam_progress_mm = 1e3 * 0.01 * gains.insertion_speed_m_s * scenario.run.jam_time_s
+    fz_ref = gains.reference_wrench[2]
+
+    n_periods = int(max_time / period)
+    table = np.zeros((n_periods, len(COLUMNS)))
+    scale = np.r_[np.full(3, 1e3), np.full(3, np.degrees(1.0))]  # Delta P to mm and deg
+    q_sp = cell.q_home.copy()
+    p_prev = data.site_xpos[cell.tool_site].copy()
+    status, reason = "aborted", "time limit reached"
+    rows = 0
+    for k in range(n_periods):
+        mujoco.mj_step(m, data, nstep=substeps)
+        if data.warning.number.any():
+            names = [mujoco.mjtWarning(i).name for i, n in enumerate(data.warning.number) if n]
+            reason = f"MuJoCo warning {', '.join(names)} at t = {data.time:.3f} s"
+            break
+        if not math.isfinite(float(data.qpos.sum() + data.qvel.sum())):
+            reason = f"non-finite state at t = {data.time:.3f} s"
+            break
+        wrench = cell.read_wrench(data, reader)
+        q = data.qpos[cell.qpos_adr]
+        # Actual insertion increment along the tool axis, from the measured joints (MuJoCo's
+        # tool site is the same forward kinematics as Pinocchio's, to 1e-15 m).
+        p_tool = data.site_xpos[cell.tool_site].copy()
+        dz_actual = float((p_tool - p_prev) @ data.site_xmat[cell.tool_site][2::3])
+        p_prev = p_tool
+        depth = cell.depth_m(data)
+        row = table[k]
+        row[0], row[1], row[2:8], row[8:14] = data.time, depth * 1e3, q, wrench
+        if data.ncon:
+            row[20] = 1e3 * (data.contact.includemargin - data.contact.dist).max()
+        rows = k + 1
+        if reader.saturated:
+            reason = (
+                f"protective stop: wrench {np.round(wrench, 1).tolist()} reached the sensor range "
+                f"at depth {depth * 1e3:.2f} mm"
+            )
+            break
+        delta_p = controller.step(wrench, dz_actual)
+        row[14:20] = delta_p * scale
+        dq = joint_increment(kin, q_sp, delta_p)
+        over = float((np.abs(dq) * inv_max_dq).max())
+        if over > 1.0:  # joint speed limits: slow the whole increment down
+            dq /= over
+        q_sp = q_sp + dq
+        if (np.abs(q_sp - mid) > half_range).any():
+            j = int(np.argmax(np.abs(q_sp - mid) - half_range))
+            reason = f"joint {j + 1} set-point left its limits at t = {data.time:.3f} s"
+            break
+        data.ctrl[cell.actuator_ids] = q_sp
+        if depth >= target:
+            status, reason = "inserted", f"reached {target * 1e3:g} mm"
+            break
+        if (
+            k >= jam_rows
+            and wrench[2] <= 0.9 * fz_ref
+            and depth * 1e3 - table[k - jam_rows, 1] < jam_progress_mm
+        ):
+            status = "jammed"
+            reason = (
+                f"no depth progress for {scenario.run.jam_time_s:g} s at {depth * 1e3:.2f} mm "
+                f"with F_z = {wrench[2]:.1f} N"
+            )
+            break
+        if progress is not None and k % 250 == 0:
+            progress(max(0.0, (depth - start_depth) / (target - start_depth)))
+    table = table[:rows]
+    wall = time.perf_counter() - wall_start
+    summary = summarize(scenario, status, reason, table, wall, gain_eigs)
+    return RunResult(scenario, status, reason, table, summary, cell)
+
+
+def summarize(
+    scenario: Scenario,
+    status: str,
+    reason: str,
+    table: np.ndarray,
+    wall_s: float,
+    gain_eigs: np.ndarray,
+) -> dict[str, Any]:
+    """The summary.json content of a run."""
+    col = {name: i for i, name in enumerate(COLUMNS)}
+    lo, hi = scenario.run.window_mm
+    depth = table[:, col["depth_mm"]] if len(table) else np.zeros(0)
+    window = (depth >= lo) & (depth <= hi)
+    in_window = bool(window.any())
+
+    def mean(name: str, absolute: bool = False) -> float | None:
+        if not in_window:
+            return None
+        values = table[window, col[name]]
+        return float(np.mean(np.abs(values) if absolute else values))
+
+    forces = table[:, col["fx_n"] : col["fz_n"] + 1] if len(table) else np.zeros((0, 3))
+    t = table[:, col["time_s"]] if len(table) else np.zeros(0)
+    speed = None
+    if window.sum() > 1:
+        tw, dw = t[window], depth[window]
+        speed = float((dw[-1] - dw[0]) / (tw[-1] - tw[0]))
+    sim_time = float(t[-1]) if len(t) else 0.0
+    return {
+        "status": status,
+        "reason": reason,
+        "depth_reached_mm": float(depth.max()) if len(depth) else None,
+        "mean_fz_window_n": mean("fz_n"),
+        "mean_abs_fx_window_n": mean("fx_n", True),
+        "mean_abs_fy_window_n": mean("fy_n", True),
+        "mean_abs_mz_window_nm": mean("mz_nm", True),
+        "max_abs_force_n": float(np.abs(forces).max()) if len(forces) else 0.0,
+        "max_penetration_mm": float(table[:, col["penetration_mm"]].max()) if len(table) else 0.0,
+        "insertion_speed_mm_s": speed,
+        "sim_time_s": sim_time,
+        "wall_time_s": wall_s,
+        "realtime_factor": sim_time / wall_s if wall_s > 0 else None,
+        "loop_gain_max": float(gain_eigs.max()),
+        "scenario": scenario.to_dict(),
+    }
