@@ -11,12 +11,13 @@ import math
 import sys
 from pathlib import Path
 
+import numpy as np
+
 from screwbench.errors import ScrewbenchError
 
 
 def _cell_check(args: argparse.Namespace) -> int:
     import mujoco
-    import numpy as np
 
     from screwbench import CellConfig, build_cell
     from screwbench import cell_probe as probe
@@ -75,6 +76,94 @@ def _cell_check(args: argparse.Namespace) -> int:
     return 0
 
 
+def _progress_bar(total: float, desc: str):
+    """A tqdm bar on a terminal, nothing otherwise."""
+    if not sys.stderr.isatty():
+        return None
+    from tqdm import tqdm
+
+    return tqdm(total=total, desc=desc, unit="%", bar_format="{l_bar}{bar}| {n:.0f}/{total:.0f}%")
+
+
+def _run(args: argparse.Namespace) -> int:
+    from screwbench.recorder import write_run
+    from screwbench.scenario import load_scenario
+    from screwbench.simulation import run_scenario
+
+    scenario = load_scenario(args.scenario, args.set)
+    out = Path(args.out) if args.out else Path("runs") / scenario.name
+    bar = _progress_bar(100, scenario.name)
+
+    def progress(fraction: float) -> None:
+        if bar is not None:
+            bar.update(100 * fraction - bar.n)
+
+    result = run_scenario(scenario, progress)
+    if bar is not None:
+        bar.close()
+    write_run(result, out, rerun=not args.no_rerun)
+    s = result.summary
+    fz = s["mean_fz_window_n"]
+    print(
+        f"{scenario.name}: {s['status']} ({s['reason']}); depth {s['depth_reached_mm']:.2f} mm, "
+        f"mean F_z in {scenario.run.window_mm[0]:g}-{scenario.run.window_mm[1]:g} mm = "
+        f"{'-' if fz is None else f'{fz:.3f} N'}, {s['realtime_factor']:.1f}x realtime"
+    )
+    print(
+        f"  outputs in {out}/: summary.json, timeseries.csv, fz_vs_depth.png"
+        + ("" if args.no_rerun else ", run.rrd")
+    )
+    return 1 if s["status"] == "aborted" else 0
+
+
+def _compare(args: argparse.Namespace) -> int:
+    from screwbench.analysis import format_table, load_run, write_comparison
+
+    runs = [load_run(Path(p)) for p in args.runs]
+    out = Path(args.out) if args.out else Path("runs") / "comparison"
+    rows = write_comparison(runs, out)
+    print(format_table(rows))
+    print(f"  written to {out}/: comparison.json, comparison.csv, fz_overlay.png")
+    return 0
+
+
+def _sweep(args: argparse.Namespace) -> int:
+    from screwbench.analysis import format_table, parse_grid, sweep
+    from screwbench.scenario import load_scenario
+
+    scenario = load_scenario(args.scenario)
+    grid = parse_grid(args.param)
+    out = Path(args.out) if args.out else Path("runs") / f"{scenario.name}_sweep"
+    n_runs = args.repeats * int(np.prod([len(v) for v in grid.values()]))
+    bar = _progress_bar(n_runs, "sweep") if n_runs else None
+    done = []
+
+    def progress(name: str, status: str) -> None:
+        done.append(name)
+        if bar is not None:
+            bar.update(1)
+        else:
+            print(f"  [{len(done)}/{n_runs}] {name}: {status}", flush=True)
+
+    rows = sweep(
+        Path(args.scenario),
+        grid,
+        out,
+        args.repeats,
+        args.workers,
+        rerun=args.rerun,
+        progress=progress,
+    )
+    if bar is not None:
+        bar.close()
+    print(format_table(rows))
+    print(
+        f"  runs in {out}/runs/, comparison in {out}/: comparison.json, comparison.csv, "
+        "fz_overlay.png"
+    )
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     from screwbench.robots import ROBOT_NAMES
 
@@ -91,6 +180,39 @@ def build_parser() -> argparse.ArgumentParser:
     cell.add_argument("--robot", default="irb1200_5_09", choices=ROBOT_NAMES)
     cell.add_argument("--export-xml", metavar="PATH", help="also write the cell as MJCF")
     cell.set_defaults(func=_cell_check)
+
+    run = sub.add_parser("run", help="run a scenario headless")
+    run.add_argument("scenario", help="scenario YAML file")
+    run.add_argument("--out", help="output folder (default runs/<name>)")
+    run.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="KEY.PATH=VALUE",
+        help="override a scenario value (repeatable)",
+    )
+    run.add_argument("--no-rerun", action="store_true", help="skip the rerun recording")
+    run.set_defaults(func=_run)
+
+    compare = sub.add_parser("compare", help="compare runs: R'_Fz against theory and paper")
+    compare.add_argument("runs", nargs="+", help="run folders")
+    compare.add_argument("--out", help="output folder (default runs/comparison)")
+    compare.set_defaults(func=_compare)
+
+    sw = sub.add_parser("sweep", help="run a scenario over a parameter grid in parallel")
+    sw.add_argument("scenario")
+    sw.add_argument(
+        "--param",
+        action="append",
+        required=True,
+        metavar="KEY.PATH=V1,V2,...",
+        help="a grid axis; controller.r_over_h=0 means the linear strategy",
+    )
+    sw.add_argument("--repeats", type=int, default=1)
+    sw.add_argument("--workers", type=int, default=None)
+    sw.add_argument("--out", help="output folder (default runs/<name>_sweep)")
+    sw.add_argument("--rerun", action="store_true", help="also write run.rrd per run")
+    sw.set_defaults(func=_sweep)
     return parser
 
 

@@ -5,20 +5,23 @@ Per control period T (the paper's "motion step" of the admittance, 4 ms by defau
     Delta P = K_e (F - F_ref) + B_e (dF/dt - dF_ref/dt)                     (Eq. 41)
 
 in the tool frame, F being the environment's wrench on the peg at the tool point (F_z < 0 is
-friction against insertion, so Delta z = k_z (F_z + 50) > 0 drives inward). The axial increment
-is capped at v_a T, which makes v_a the insertion speed in free motion and light contact, while
-F_ref = -50 N bounds the push: the cap stops acting only once F_z reaches ~ F_ref + v_a T / k_z.
+friction against insertion, so k_z (F_z + 50) > 0 while the push is below 50 N). Axially the
+insertion speed is imposed: Delta z = v_a T + min(0, k_z (F_z - F_ref,z) T / T_s), so v_a is the
+speed in free motion and in contact up to the bound, and F_ref = -50 N bounds the push (beyond
+it the admittance pulls back). This is Eq. 41 with its axial increment capped at v_a T, without
+tying the speed v_a to the admittance step.
 
 The screw strategy replaces Delta theta_z by the Eq. 42 term: +dz_i / h on odd motion steps,
 -dz_i / h on even ones, dz_i the actual insertion increment and h = r / (r/h) the pitch. A motion
 step of the reciprocation lasts `motion_step_m` of insertion depth, so theta_screw =
 motion_step / h and f_screw = v_a / (2 motion_step).
 
-Units of K_e: m/N and rad/(N m) per control period (the YAML takes the paper's numbers in mm/N
-and deg/(N m)). Stability: in contact the wall pins the tool, so a set-point change moves the
-measured wrench at once through the arm's Cartesian stiffness K_tcp, and the error obeys
-e_{k+1} = (I - K_e K_tcp) e_k. The loop is stable iff the eigenvalues of K_e K_tcp lie in (0, 2)
-and free of oscillation below 1 (`loop_gain`; docs/controller.md).
+Units of K_e: the paper's numbers in mm/N and deg/(N m) per admittance step T_s, applied as
+K_e (F - F_ref) T / T_s every control period T. Stability: in contact the wall pins the tool,
+so a set-point change moves the measured wrench at once through the arm's Cartesian stiffness
+K_tcp, and the error obeys e_{k+1} = (I - K_e (T / T_s) K_tcp) e_k. The loop is stable iff the
+eigenvalues of K_e (T / T_s) K_tcp lie in (0, 2), free of oscillation below 1 (`loop_gain`;
+the derivation and the choice of T_s are in docs/controller.md).
 """
 
 from __future__ import annotations
@@ -148,8 +151,8 @@ class InsertionController:
         self.previous_error = error
         ratio = g.period_s / g.step_s
         delta = (g.stiffness * error + g.damping * rate) * ratio
-        cap = g.insertion_speed_m_s * g.period_s
-        delta[2] = min(max(delta[2], -cap), cap)
+        # Axial: v_a is imposed, Eq. 41 only bounds the push (F_z below F_ref pulls back).
+        delta[2] = g.insertion_speed_m_s * g.period_s + min(delta[2], 0.0)
         if self.screw is not None:
             delta[5] = self.screw.rotation(dz_actual_m)
         return delta

@@ -18,7 +18,7 @@ from typing import Any, Literal
 
 import yaml
 
-from screwbench.cell import CellConfig
+from screwbench.cell import CellConfig, ContactConfig
 from screwbench.errors import ConfigError
 from screwbench.robots import ROBOT_NAMES
 from screwbench.sensor import SensorConfig
@@ -40,6 +40,7 @@ class CellSection:
     hole_chamfer_angle_deg: float = 45.0
     hole_facets: int = 32
     friction: float = 0.15
+    cone: Literal["elliptic", "pyramidal"] = "elliptic"
 
 
 @dataclass(frozen=True)
@@ -73,7 +74,7 @@ class ControllerSection:
     damping: Vec6 = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     reference_wrench: Vec6 = (0.0, 0.0, -50.0, 0.0, 0.0, 0.0)
     control_period_ms: float = 4.0
-    admittance_step_ms: float = 40.0
+    admittance_step_ms: float = 700.0
 
 
 @dataclass(frozen=True)
@@ -170,6 +171,7 @@ class Scenario:
             hole_chamfer_angle_rad=math.radians(c.hole_chamfer_angle_deg),
             hole_facets=c.hole_facets,
             friction=c.friction,
+            contact=ContactConfig(cone=c.cone),
             hole_offset_m=(m.hole_offset_mm[0] * 1e-3, m.hole_offset_mm[1] * 1e-3),
             hole_tilt_rad=math.radians(m.hole_tilt_deg),
             hole_tilt_azimuth_rad=math.radians(m.hole_tilt_azimuth_deg),

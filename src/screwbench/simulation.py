@@ -112,7 +112,7 @@ def run_scenario(scenario: Scenario, progress: Callable[[float], None] | None = 
     scale = np.r_[np.full(3, 1e3), np.full(3, np.degrees(1.0))]  # Delta P to mm and deg
     q_sp = cell.q_home.copy()
     p_prev = data.site_xpos[cell.tool_site].copy()
-    status, reason = "aborted", "time limit reached"
+    status, reason = "aborted", ""
     rows = 0
     for k in range(n_periods):
         mujoco.mj_step(m, data, nstep=substeps)
@@ -170,6 +170,9 @@ def run_scenario(scenario: Scenario, progress: Callable[[float], None] | None = 
             break
         if progress is not None and k % 250 == 0:
             progress(max(0.0, (depth - start_depth) / (target - start_depth)))
+    else:
+        status = "jammed"
+        reason = f"time limit: {max_time:.0f} s without reaching {target * 1e3:g} mm"
     table = table[:rows]
     wall = time.perf_counter() - wall_start
     summary = summarize(scenario, status, reason, table, wall, gain_eigs)

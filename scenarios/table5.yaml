@@ -1,0 +1,30 @@
+# The paper's Section V.C clearance-fit experiment (Table 5), linear insertion.
+# Sweep it over r/h with:  screwbench sweep scenarios/table5.yaml --param controller.r_over_h=0,0.6,1,1.5,2
+name: table5
+robot: irb1200_5_09
+cell:
+  peg_diameter_mm: 29.96       # aluminium peg
+  hole_diameter_mm: 30.00      # aluminium hole: 0.04 mm diametral clearance
+  hole_depth_mm: 60
+  hole_chamfer_mm: 1.0
+  friction: 0.15               # aluminium on aluminium
+misalignment:
+  # The physical cause of sustained contact: the hole axis is tilted 0.15 deg from where the
+  # robot believes it is, so the peg keeps two-point contact while the rotational admittance
+  # turns it into line (docs/controller.md, "operating point").
+  hole_tilt_deg: 0.15
+  hole_tilt_azimuth_deg: 0
+controller:
+  strategy: linear
+  r_over_h: 1.0
+  insertion_speed_mm_s: 1.0
+  motion_step_mm: 1.0          # depth per half stroke: theta_screw = 1 mm / h, f_screw = v_a / 2 mm
+  stiffness: [0.006, 0.006, 0.01, 0.003, 0.003, 0.003]   # paper's K_e, mm/N and deg/(N m) per step
+  reference_wrench: [0, 0, -50, 0, 0, 0]
+  control_period_ms: 4
+  admittance_step_ms: 700
+run:
+  depth_mm: 30                 # from the bottom of the chamfer
+  window_mm: [22, 28]
+  timestep_ms: 1
+  seed: 0

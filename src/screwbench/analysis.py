@@ -1,0 +1,223 @@
+"""Compare runs (R'_Fz against Eq. 9 and Table 5) and sweep a scenario over a parameter grid."""
+
+from __future__ import annotations
+
+import csv
+import itertools
+import json
+import math
+import os
+from collections.abc import Callable
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from screwbench.errors import ConfigError
+
+# Table 5 of the paper (v_a = 1 mm/s, mean F_z over 22-28 mm, 10 repeats): R'_Fz in %.
+PAPER_TABLE5 = {0.6: 83.6, 1.0: 73.7, 1.5: 61.7, 2.0: 50.4}
+
+
+@dataclass(frozen=True)
+class RunRecord:
+    """One run folder as compare sees it."""
+
+    path: Path
+    summary: dict[str, Any]
+
+    @property
+    def strategy(self) -> str:
+        return self.summary["scenario"]["controller"]["strategy"]
+
+    @property
+    def r_over_h(self) -> float:
+        c = self.summary["scenario"]["controller"]
+        return 0.0 if c["strategy"] == "linear" else float(c["r_over_h"])
+
+    @property
+    def speed(self) -> float:
+        return float(self.summary["scenario"]["controller"]["insertion_speed_mm_s"])
+
+
+def load_run(path: Path) -> RunRecord:
+    """Read a run folder (its summary.json).
+
+    Raises:
+        ConfigError: not a run folder.
+    """
+    summary_path = Path(path) / "summary.json"
+    if not summary_path.is_file():
+        raise ConfigError(str(path), "not a run folder (no summary.json)")
+    return RunRecord(Path(path), json.loads(summary_path.read_text()))
+
+
+def theory_ratio(r_over_h: float) -> float:
+    """R_Fz of Eq. 7 and 9: axial force with screw / linear = 1 / sqrt(1 + (r/h)^2)."""
+    return 1.0 / math.sqrt(1.0 + r_over_h**2)
+
+
+def comparison_rows(runs: list[RunRecord]) -> list[dict[str, Any]]:
+    """One row per (strategy, r/h, speed): mean F_z, R'_Fz, theory, difference, paper.
+
+    The linear baseline of a row is the mean F_z of the linear runs at the same speed.
+    Repeats (runs that differ only in seed) are averaged; their spread is reported.
+    """
+    groups: dict[tuple[float, float], list[RunRecord]] = {}
+    for run in runs:
+        groups.setdefault((run.speed, run.r_over_h), []).append(run)
+    rows = []
+    for (speed, k), members in sorted(groups.items()):
+        fz = [m.summary["mean_fz_window_n"] for m in members]
+        fz_ok = [f for f in fz if f is not None]
+        base = groups.get((speed, 0.0), [])
+        base_fz = [
+            m.summary["mean_fz_window_n"] for m in base if m.summary["mean_fz_window_n"] is not None
+        ]
+        ratio = ratios = None
+        if fz_ok and base_fz and np.mean(base_fz) != 0:
+            ratios = np.array(fz_ok) / np.mean(base_fz)
+            ratio = float(np.mean(ratios))
+        theory = theory_ratio(k)
+        paper = PAPER_TABLE5.get(k) if speed == 1.0 else None
+        rows.append(
+            {
+                "strategy": "linear" if k == 0 else "screw",
+                "r_over_h": k,
+                "insertion_speed_mm_s": speed,
+                "runs": len(members),
+                "statuses": sorted({m.summary["status"] for m in members}),
+                "mean_fz_window_n": float(np.mean(fz_ok)) if fz_ok else None,
+                "ratio_pct": None if ratio is None else 100 * ratio,
+                "ratio_std_pct": None
+                if ratios is None or len(ratios) < 2
+                else 100 * float(np.std(ratios, ddof=1)),
+                "theory_pct": 100 * theory,
+                "diff_pp": None if ratio is None else 100 * (ratio - theory),
+                "paper_pct": 100.0 if k == 0 and speed == 1.0 else paper,
+                "mean_abs_fx_window_n": _mean(m.summary["mean_abs_fx_window_n"] for m in members),
+                "mean_abs_fy_window_n": _mean(m.summary["mean_abs_fy_window_n"] for m in members),
+            }
+        )
+    return rows
+
+
+def _mean(values) -> float | None:
+    values = [v for v in values if v is not None]
+    return float(np.mean(values)) if values else None
+
+
+def format_table(rows: list[dict[str, Any]]) -> str:
+    """The comparison as a fixed-width text table."""
+    head = (
+        f"{'strategy':<8} {'r/h':>5} {'v_a':>5} {'runs':>4} {'mean Fz (N)':>12} "
+        f"{'R_Fz sim %':>11} {'theory %':>9} {'diff pp':>8} {'paper %':>8}"
+    )
+    lines = [head, "-" * len(head)]
+    for r in rows:
+
+        def fmt(v, spec):
+            return format(v, spec) if v is not None else "-"
+
+        lines.append(
+            f"{r['strategy']:<8} {r['r_over_h']:>5g} {r['insertion_speed_mm_s']:>5g} "
+            f"{r['runs']:>4} {fmt(r['mean_fz_window_n'], '12.3f')} "
+            f"{fmt(r['ratio_pct'], '11.1f')} {r['theory_pct']:>9.1f} "
+            f"{fmt(r['diff_pp'], '8.1f')} {fmt(r['paper_pct'], '8.1f')}"
+        )
+    return "\n".join(lines)
+
+
+def write_comparison(runs: list[RunRecord], out_dir: Path) -> list[dict[str, Any]]:
+    """comparison.json, comparison.csv and an F_z-vs-depth overlay (fz_overlay.png)."""
+    from screwbench.recorder import plot_fz_vs_depth
+
+    out_dir.mkdir(parents=True, exist_ok=True)
+    rows = comparison_rows(runs)
+    (out_dir / "comparison.json").write_text(json.dumps(rows, indent=2) + "\n")
+    with open(out_dir / "comparison.csv", "w", newline="") as fh:
+        writer = csv.DictWriter(fh, fieldnames=list(rows[0]))
+        writer.writeheader()
+        for r in rows:
+            writer.writerow({k: (";".join(v) if isinstance(v, list) else v) for k, v in r.items()})
+    curves = []
+    for run in runs:
+        table = np.loadtxt(run.path / "timeseries.csv", delimiter=",", skiprows=1, ndmin=2)
+        label = run.path.name
+        curves.append((label, table, run.summary))
+    plot_fz_vs_depth(curves, out_dir / "fz_overlay.png", title="F_z against depth, all runs")
+    return rows
+
+
+def parse_grid(params: list[str]) -> dict[str, list[Any]]:
+    """`key.path=v1,v2,...` strings -> {key.path: [values]} (values parsed as YAML)."""
+    import yaml
+
+    grid: dict[str, list[Any]] = {}
+    for item in params:
+        if "=" not in item:
+            raise ConfigError("--param", f"expected key.path=v1,v2,..., got {item!r}")
+        key, values = item.split("=", 1)
+        grid[key.strip()] = [yaml.safe_load(v) for v in values.split(",") if v.strip()]
+        if not grid[key.strip()]:
+            raise ConfigError(key.strip(), "no values given")
+    return grid
+
+
+def grid_overrides(grid: dict[str, list[Any]], repeats: int) -> list[tuple[str, list[str]]]:
+    """(run name, overrides) for every grid point and repeat. r/h = 0 means linear."""
+    runs = []
+    keys = list(grid)
+    for values in itertools.product(*(grid[k] for k in keys)):
+        for rep in range(repeats):
+            overrides = [f"{k}={v}" for k, v in zip(keys, values, strict=True)]
+            point = dict(zip(keys, values, strict=True))
+            if point.get("controller.r_over_h") == 0:
+                overrides.append("controller.strategy=linear")
+                overrides.remove("controller.r_over_h=0")
+            elif "controller.r_over_h" in point:
+                overrides.append("controller.strategy=screw")
+            overrides.append(f"run.seed={rep}")
+            name = "_".join(f"{k.split('.')[-1]}={v}" for k, v in point.items()) + f"_rep{rep}"
+            runs.append((name, overrides))
+    return runs
+
+
+def _run_one(args: tuple[str, str, list[str], str, bool]) -> tuple[str, str]:
+    scenario_path, name, overrides, out_dir, rerun = args
+    from screwbench.recorder import write_run
+    from screwbench.scenario import load_scenario
+    from screwbench.simulation import run_scenario
+
+    scenario = load_scenario(scenario_path, overrides)
+    result = run_scenario(scenario)
+    write_run(result, Path(out_dir) / name, rerun=rerun)
+    return name, result.status
+
+
+def sweep(
+    scenario_path: Path,
+    grid: dict[str, list[Any]],
+    out_dir: Path,
+    repeats: int = 1,
+    workers: int | None = None,
+    rerun: bool = False,
+    progress: Callable[[str, str], None] | None = None,
+) -> list[dict[str, Any]]:
+    """Run the grid in parallel processes; write runs/ and the comparison into `out_dir`."""
+    from screwbench.scenario import load_scenario
+
+    runs = grid_overrides(grid, repeats)
+    for _, overrides in runs:  # validate every grid point before starting any
+        load_scenario(scenario_path, overrides)
+    run_dir = out_dir / "runs"
+    jobs = [(str(scenario_path), name, ov, str(run_dir), rerun) for name, ov in runs]
+    workers = workers or min(len(jobs), os.cpu_count() or 1)
+    with ProcessPoolExecutor(max_workers=workers) as pool:
+        for name, status in pool.map(_run_one, jobs):
+            if progress is not None:
+                progress(name, status)
+    records = [load_run(run_dir / name) for name, _ in runs]
+    return write_comparison(records, out_dir)

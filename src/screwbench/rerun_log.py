@@ -1,0 +1,89 @@
+"""The rerun recording of a run (`run.rrd`): the one module that talks to rerun.
+
+Logged against the `sim_time` timeline: the wrench (tool frame, at the tip) and the depth as
+scalars, the peg's pose and the arm as a line through its joints in 3D, the hole as static boxes.
+Nothing here needs a viewer: the recording goes straight to a file.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import mujoco
+import numpy as np
+import rerun as rr
+
+from screwbench.simulation import COLUMNS, RunResult
+
+POSE_EVERY = 25  # one 3D pose per 25 control periods (0.1 s at 4 ms)
+
+
+def write_recording(result: RunResult, path: Path) -> None:
+    """Write the run to a rerun .rrd file at `path`."""
+    rec = rr.RecordingStream("screwbench", recording_id=result.scenario.name)
+    rec.save(str(path))
+    table = result.table
+    col = {name: i for i, name in enumerate(COLUMNS)}
+    times = rr.TimeColumn("sim_time", duration=table[:, col["time_s"]])
+    for name in ("fx_n", "fy_n", "fz_n", "mx_nm", "my_nm", "mz_nm", "depth_mm"):
+        group = "wrench" if name != "depth_mm" else "motion"
+        rec.send_columns(
+            f"{group}/{name}",
+            indexes=[times],
+            columns=rr.Scalars.columns(scalars=table[:, col[name]]),
+        )
+    _log_geometry(rec, result)
+    rec.flush()
+
+
+def _log_geometry(rec: rr.RecordingStream, result: RunResult) -> None:
+    cell = result.cell
+    m = cell.model
+    data = mujoco.MjData(m)
+    hole = cell.model.body("hole").id
+    mujoco.mj_kinematics(m, data)
+    boxes = [g for g in range(m.ngeom) if m.geom_bodyid[g] == hole]
+    rec.log(
+        "world/hole",
+        rr.Boxes3D(
+            centers=data.geom_xpos[boxes],
+            half_sizes=m.geom_size[boxes],
+            quaternions=[_xyzw(data.geom_xmat[g]) for g in boxes],
+            colors=[180, 185, 195],
+        ),
+        static=True,
+    )
+    rows = result.table[::POSE_EVERY]
+    peg_pos, peg_quat, arm = [], [], []
+    chain_bodies = [m.body(link.name).id for link in cell.chain.links]
+    for row in rows:
+        data.qpos[cell.qpos_adr] = row[2:8]
+        mujoco.mj_kinematics(m, data)
+        peg_pos.append(data.geom_xpos[cell.peg_geom].copy())
+        peg_quat.append(_xyzw(data.geom_xmat[cell.peg_geom]))
+        arm.append(
+            np.vstack([data.xpos[b] for b in chain_bodies] + [data.site_xpos[cell.peg_tip_site]])
+        )
+    times = rr.TimeColumn("sim_time", duration=rows[:, 0])
+    rec.log(
+        "world/peg",
+        rr.Capsules3D(
+            lengths=[2 * m.geom_size[cell.peg_geom][1]],
+            radii=[m.geom_size[cell.peg_geom][0]],
+            translations=[[0, 0, -m.geom_size[cell.peg_geom][1]]],
+            colors=[150, 165, 190],
+        ),
+        static=True,
+    )
+    rec.send_columns(
+        "world/peg",
+        indexes=[times],
+        columns=rr.Transform3D.columns(translation=peg_pos, quaternion=peg_quat),
+    )
+    rec.send_columns("world/arm", indexes=[times], columns=rr.LineStrips3D.columns(strips=arm))
+
+
+def _xyzw(xmat: np.ndarray) -> np.ndarray:
+    quat = np.zeros(4)
+    mujoco.mju_mat2Quat(quat, xmat)
+    return np.r_[quat[1:], quat[0]]

@@ -1,0 +1,79 @@
+"""Scenario files: shipped ones load; bad input names file, key path and problem."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from screwbench.errors import ConfigError
+from screwbench.scenario import Scenario, load_scenario, scenario_from_dict
+
+SCENARIOS = Path(__file__).resolve().parents[1] / "scenarios"
+
+
+@pytest.mark.parametrize("path", sorted(SCENARIOS.glob("*.yaml")), ids=lambda p: p.name)
+def test_shipped_scenarios_load(path):
+    scenario = load_scenario(path)
+    assert scenario.name
+    scenario.cell_config().validate()
+
+
+def test_units_are_converted_at_the_boundary():
+    s = scenario_from_dict(
+        {"cell": {"peg_diameter_mm": 29.96}, "misalignment": {"hole_tilt_deg": 0.5}}
+    )
+    cfg = s.cell_config()
+    assert cfg.peg_diameter_m == pytest.approx(0.02996)
+    assert cfg.hole_tilt_rad == pytest.approx(0.5 * 3.141592653589793 / 180)
+
+
+@pytest.mark.parametrize(
+    "tree,path,problem",
+    [
+        ({"cell": {"peg_diametre_mm": 30}}, "cell.peg_diametre_mm", "unknown key"),
+        ({"controller": {"r_over_h": "one"}}, "controller.r_over_h", "must be a number"),
+        ({"controller": {"strategy": "spiral"}}, "controller.strategy", "must be one of"),
+        ({"controller": {"stiffness": [1, 2, 3]}}, "controller.stiffness", "list of 6"),
+        ({"controller": {"insertion_speed_mm_s": 0}}, "controller.insertion_speed_mm_s", "> 0"),
+        ({"cell": {"hole_diameter_mm": 29.9}}, "cell.hole_diameter_m", "clearance fit"),
+        ({"run": {"window_mm": [28, 22]}}, "run.window_mm", "lo < hi"),
+        ({"robot": "kuka"}, "robot", "unknown robot"),
+        ({"run": {"seed": 1.5}}, "run.seed", "integer"),
+    ],
+)
+def test_bad_values_name_the_key_path(tree, path, problem):
+    with pytest.raises(ConfigError) as err:
+        scenario_from_dict(tree)
+    assert err.value.param == path
+    assert problem in err.value.problem
+
+
+def test_file_errors_name_the_file(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("controller:\n  r_over_h: -1\n")
+    with pytest.raises(ConfigError) as err:
+        load_scenario(bad)
+    message = str(err.value)
+    assert message.startswith(f"{bad}: controller.r_over_h: ") and "\n" not in message
+    with pytest.raises(ConfigError, match="not found"):
+        load_scenario(tmp_path / "missing.yaml")
+    broken = tmp_path / "broken.yaml"
+    broken.write_text("cell: [1, 2\n")
+    with pytest.raises(ConfigError, match="not valid YAML at line"):
+        load_scenario(broken)
+
+
+def test_set_overrides_are_validated_like_the_file():
+    scenario = load_scenario(
+        SCENARIOS / "table5.yaml", ["controller.strategy=screw", "controller.r_over_h=1.5"]
+    )
+    assert scenario.controller.strategy == "screw" and scenario.controller.r_over_h == 1.5
+    with pytest.raises(ConfigError, match="controller.r_over_h"):
+        load_scenario(SCENARIOS / "table5.yaml", ["controller.r_over_h=-2"])
+
+
+def test_resolved_scenario_round_trips():
+    s = load_scenario(SCENARIOS / "clearance_screw.yaml")
+    assert scenario_from_dict(s.to_dict()) == s
+    assert isinstance(s, Scenario)

@@ -1,0 +1,115 @@
+"""End-to-end runs: the friction-ratio regression, determinism, a jam, the guards."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from screwbench.analysis import theory_ratio
+from screwbench.controller import ScrewTerm
+from screwbench.recorder import write_table
+from screwbench.scenario import load_scenario
+from screwbench.simulation import run_scenario
+
+SCENARIOS = Path(__file__).resolve().parents[1] / "scenarios"
+
+
+def _fz(overrides: list[str]) -> dict:
+    result = run_scenario(load_scenario(SCENARIOS / "table5.yaml", overrides))
+    assert result.status == "inserted", result.reason
+    return result.summary
+
+
+@pytest.fixture(scope="module")
+def linear_summary():
+    return _fz([])
+
+
+def _ratio(linear: dict, overrides: list[str]) -> float:
+    screw = _fz(["controller.strategy=screw", *overrides])
+    return screw["mean_fz_window_n"] / linear["mean_fz_window_n"]
+
+
+def test_friction_ratio_regression(linear_summary):
+    """CI regression: R'_Fz of the Table 5 setup at r/h = 1 within 3 pp of Eq. 9."""
+    assert -20.0 <= linear_summary["mean_fz_window_n"] <= -5.0
+    ratio = _ratio(linear_summary, ["controller.r_over_h=1"])
+    assert abs(ratio - theory_ratio(1.0)) <= 0.03
+
+
+def test_regression_catches_a_pyramidal_cone():
+    linear = _fz(["cell.cone=pyramidal"])
+    ratio = _ratio(linear, ["controller.r_over_h=1", "cell.cone=pyramidal"])
+    assert abs(ratio - theory_ratio(1.0)) > 0.03
+
+
+def test_regression_catches_broken_alternation(linear_summary, monkeypatch):
+    # A reciprocation that flips every control period instead of every motion step.
+    original = ScrewTerm.rotation
+
+    def flip_every_call(self, dz_m):
+        self.progress_m = self.motion_step_m  # force a step boundary at each call
+        return original(self, dz_m)
+
+    monkeypatch.setattr(ScrewTerm, "rotation", flip_every_call)
+    ratio = _ratio(linear_summary, ["controller.r_over_h=1"])
+    assert abs(ratio - theory_ratio(1.0)) > 0.03
+
+
+def test_same_scenario_and_seed_give_identical_timeseries(tmp_path):
+    overrides = [
+        "run.depth_mm=2",
+        "run.window_mm=[0,2]",
+        "sensor.force_noise_n=0.05",
+        "controller.strategy=screw",
+    ]
+    tables = []
+    for i in range(2):
+        result = run_scenario(load_scenario(SCENARIOS / "table5.yaml", overrides))
+        write_table(result.table, tmp_path / f"t{i}.csv")
+        tables.append((tmp_path / f"t{i}.csv").read_bytes())
+    assert tables[0] == tables[1]
+
+
+def test_a_tilted_hole_jams_linear_insertion():
+    result = run_scenario(load_scenario(SCENARIOS / "jam_linear.yaml"))
+    assert result.status == "jammed"
+    assert 0 < result.summary["depth_reached_mm"] < 30
+    assert "depth" in result.reason or "mm" in result.reason
+
+
+def test_summary_has_the_contract_keys(linear_summary):
+    for key in (
+        "status",
+        "reason",
+        "depth_reached_mm",
+        "mean_fz_window_n",
+        "mean_abs_fx_window_n",
+        "mean_abs_fy_window_n",
+        "max_abs_force_n",
+        "max_penetration_mm",
+        "insertion_speed_mm_s",
+        "sim_time_s",
+        "wall_time_s",
+        "realtime_factor",
+        "scenario",
+    ):
+        assert key in linear_summary
+    assert linear_summary["insertion_speed_mm_s"] == pytest.approx(1.0, rel=0.01)
+    assert linear_summary["max_penetration_mm"] < 0.1 * 0.02  # < 10 % of radial clearance
+    assert math.isfinite(linear_summary["realtime_factor"])
+
+
+def test_protective_stop_aborts_the_run():
+    # A 1 N force range: the first contact trips it.
+    result = run_scenario(
+        load_scenario(
+            SCENARIOS / "table5.yaml",
+            ["sensor.force_range_n=1", "run.depth_mm=20", "run.window_mm=[10,18]"],
+        )
+    )
+    assert result.status == "aborted" and "protective stop" in result.reason
+    assert np.all(np.isfinite(result.table))
