@@ -9,10 +9,10 @@ cell:
   hole_chamfer_mm: 1.0
   friction: 0.15               # aluminium on aluminium
 misalignment:
-  # The physical cause of sustained contact: the hole axis is tilted 0.15 deg from where the
+  # The physical cause of sustained contact: the hole axis is tilted 0.2 deg from where the
   # robot believes it is, so the peg keeps two-point contact while the rotational admittance
   # turns it into line (docs/controller.md, "operating point").
-  hole_tilt_deg: 0.15
+  hole_tilt_deg: 0.2
   hole_tilt_azimuth_deg: 0
 controller:
   strategy: linear
@@ -22,7 +22,7 @@ controller:
   stiffness: [0.006, 0.006, 0.01, 0.003, 0.003, 0.003]   # paper's K_e, mm/N and deg/(N m) per step
   reference_wrench: [0, 0, -50, 0, 0, 0]
   control_period_ms: 4
-  admittance_step_ms: 700
+  admittance_step_ms: 500
 run:
   depth_mm: 30                 # from the bottom of the chamfer
   window_mm: [22, 28]

@@ -7,7 +7,7 @@ misalignment:
 controller:
   strategy: linear
   insertion_speed_mm_s: 1.0
-  admittance_step_ms: 700
+  admittance_step_ms: 500
 run:
   depth_mm: 30
   window_mm: [22, 28]

@@ -17,9 +17,10 @@ from screwbench.simulation import run_scenario
 SCENARIOS = Path(__file__).resolve().parents[1] / "scenarios"
 
 
-def _fz(overrides: list[str]) -> dict:
+def _fz(overrides: list[str], must_insert: bool = True) -> dict:
     result = run_scenario(load_scenario(SCENARIOS / "table5.yaml", overrides))
-    assert result.status == "inserted", result.reason
+    if must_insert:
+        assert result.status == "inserted", result.reason
     return result.summary
 
 
@@ -41,9 +42,18 @@ def test_friction_ratio_regression(linear_summary):
 
 
 def test_regression_catches_a_pyramidal_cone():
-    linear = _fz(["cell.cone=pyramidal"])
-    ratio = _ratio(linear, ["controller.r_over_h=1", "cell.cone=pyramidal"])
-    assert abs(ratio - theory_ratio(1.0)) > 0.03
+    # With a pyramidal cone the regression must fail: a run that does not insert, or a ratio
+    # off Eq. 9 by more than the 3 pp tolerance.
+    linear = _fz(["cell.cone=pyramidal"], must_insert=False)
+    screw = _fz(
+        ["cell.cone=pyramidal", "controller.strategy=screw", "controller.r_over_h=1"],
+        must_insert=False,
+    )
+    inserted = linear["status"] == screw["status"] == "inserted"
+    assert (
+        not inserted
+        or abs(screw["mean_fz_window_n"] / linear["mean_fz_window_n"] - theory_ratio(1.0)) > 0.03
+    )
 
 
 def test_regression_catches_broken_alternation(linear_summary, monkeypatch):

@@ -160,10 +160,23 @@ def parse_grid(params: list[str]) -> dict[str, list[Any]]:
         if "=" not in item:
             raise ConfigError("--param", f"expected key.path=v1,v2,..., got {item!r}")
         key, values = item.split("=", 1)
-        grid[key.strip()] = [yaml.safe_load(v) for v in values.split(",") if v.strip()]
+        grid[key.strip()] = [yaml.safe_load(v) for v in _split_top_level(values) if v.strip()]
         if not grid[key.strip()]:
             raise ConfigError(key.strip(), "no values given")
     return grid
+
+
+def _split_top_level(text: str) -> list[str]:
+    """Split on commas outside brackets: "0,[0,2],1" -> ["0", "[0,2]", "1"]."""
+    parts, depth, start = [], 0, 0
+    for i, ch in enumerate(text):
+        depth += ch in "[{"
+        depth -= ch in "]}"
+        if ch == "," and depth == 0:
+            parts.append(text[start:i])
+            start = i + 1
+    parts.append(text[start:])
+    return parts
 
 
 def grid_overrides(grid: dict[str, list[Any]], repeats: int) -> list[tuple[str, list[str]]]:
@@ -180,9 +193,17 @@ def grid_overrides(grid: dict[str, list[Any]], repeats: int) -> list[tuple[str, 
             elif "controller.r_over_h" in point:
                 overrides.append("controller.strategy=screw")
             overrides.append(f"run.seed={rep}")
-            name = "_".join(f"{k.split('.')[-1]}={v}" for k, v in point.items()) + f"_rep{rep}"
+            name = "_".join(f"{k.split('.')[-1]}={_slug(v)}" for k, v in point.items())
+            name += f"_rep{rep}"
             runs.append((name, overrides))
     return runs
+
+
+def _slug(value: Any) -> str:
+    """A grid value as a folder-name fragment."""
+    if isinstance(value, (list, tuple)):
+        return "-".join(str(v) for v in value)
+    return str(value)
 
 
 def _run_one(args: tuple[str, str, list[str], str, bool]) -> tuple[str, str]:

@@ -74,7 +74,7 @@ class ControllerSection:
     damping: Vec6 = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     reference_wrench: Vec6 = (0.0, 0.0, -50.0, 0.0, 0.0, 0.0)
     control_period_ms: float = 4.0
-    admittance_step_ms: float = 700.0
+    admittance_step_ms: float = 500.0
 
 
 @dataclass(frozen=True)

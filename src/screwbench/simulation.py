@@ -114,8 +114,12 @@ def run_scenario(scenario: Scenario, progress: Callable[[float], None] | None = 
     p_prev = data.site_xpos[cell.tool_site].copy()
     status, reason = "aborted", ""
     rows = 0
+    step_time = 0.0
+    clock = time.perf_counter
     for k in range(n_periods):
+        t0 = clock()
         mujoco.mj_step(m, data, nstep=substeps)
+        step_time += clock() - t0
         if data.warning.number.any():
             names = [mujoco.mjtWarning(i).name for i, n in enumerate(data.warning.number) if n]
             reason = f"MuJoCo warning {', '.join(names)} at t = {data.time:.3f} s"
@@ -176,6 +180,7 @@ def run_scenario(scenario: Scenario, progress: Callable[[float], None] | None = 
     table = table[:rows]
     wall = time.perf_counter() - wall_start
     summary = summarize(scenario, status, reason, table, wall, gain_eigs)
+    summary["mj_step_time_s"] = step_time
     return RunResult(scenario, status, reason, table, summary, cell)
 
 

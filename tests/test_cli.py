@@ -1,0 +1,124 @@
+"""The command line as a user meets it: outputs, exit codes, one-line errors."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _cli(*args: str, cwd: Path) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [sys.executable, "-m", "screwbench", *args],
+        cwd=cwd,
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+
+
+def test_run_writes_the_outputs_and_compare_reads_them(tmp_path):
+    scenario = ROOT / "scenarios" / "table5.yaml"
+    short = ["--set", "run.depth_mm=2", "--set", "run.window_mm=[0,2]"]
+    lin = _cli("run", str(scenario), "--out", str(tmp_path / "lin"), *short, cwd=tmp_path)
+    assert lin.returncode == 0, lin.stderr
+    assert {p.name for p in (tmp_path / "lin").iterdir()} == {
+        "summary.json",
+        "timeseries.csv",
+        "fz_vs_depth.png",
+        "run.rrd",
+    }
+    assert "run.rrd" in lin.stdout and "inserted" in lin.stdout
+    scr = _cli(
+        "run",
+        str(scenario),
+        "--out",
+        str(tmp_path / "scr"),
+        "--no-rerun",
+        "--set",
+        "controller.strategy=screw",
+        *short,
+        cwd=tmp_path,
+    )
+    assert scr.returncode == 0, scr.stderr
+    cmp = _cli(
+        "compare",
+        str(tmp_path / "lin"),
+        str(tmp_path / "scr"),
+        "--out",
+        str(tmp_path / "cmp"),
+        cwd=tmp_path,
+    )
+    assert cmp.returncode == 0, cmp.stderr
+    rows = json.loads((tmp_path / "cmp" / "comparison.json").read_text())
+    assert [r["strategy"] for r in rows] == ["linear", "screw"]
+    assert (tmp_path / "cmp" / "fz_overlay.png").stat().st_size > 0
+    assert "theory" in cmp.stdout
+
+
+@pytest.mark.parametrize(
+    "args,needle",
+    [
+        (["run", "missing.yaml"], "missing.yaml: <file>: not found"),
+        (["run", "{scenario}", "--set", "controller.r_over_h=-1"], "controller.r_over_h"),
+        (["run", "{scenario}", "--set", "cell.peg_diametre_mm=30"], "unknown key"),
+        (["compare", "nowhere"], "not a run folder"),
+        (["sweep", "{scenario}", "--param", "controller.r_over_h"], "--param"),
+    ],
+)
+def test_bad_input_is_exit_2_one_line_no_output(tmp_path, args, needle):
+    scenario = str(ROOT / "scenarios" / "table5.yaml")
+    args = [a.replace("{scenario}", scenario) for a in args]
+    result = (
+        _cli(*args, "--out", str(tmp_path / "out"), cwd=tmp_path)
+        if args[0] != "compare"
+        else _cli(*args, cwd=tmp_path)
+    )
+    assert result.returncode == 2
+    assert needle in result.stderr
+    assert len(result.stderr.strip().splitlines()) == 1 and "Traceback" not in result.stderr
+    assert not (tmp_path / "out").exists() and not (tmp_path / "runs").exists()
+
+
+def test_sweep_runs_the_grid_and_writes_the_comparison(tmp_path):
+    scenario = ROOT / "scenarios" / "table5.yaml"
+    result = _cli(
+        "sweep",
+        str(scenario),
+        "--param",
+        "controller.r_over_h=0,1",
+        "--param",
+        "run.depth_mm=2",
+        "--workers",
+        "2",
+        "--out",
+        str(tmp_path / "sw"),
+        cwd=tmp_path,
+    )
+    # run.window_mm [22, 28] is deeper than 2 mm: every grid point is rejected up front.
+    assert result.returncode == 2 and "run.window_mm" in result.stderr
+    assert not (tmp_path / "sw").exists()
+    ok = _cli(
+        "sweep",
+        str(scenario),
+        "--param",
+        "controller.r_over_h=0,1",
+        "--param",
+        "run.window_mm=[0,2]",
+        "--param",
+        "run.depth_mm=2",
+        "--workers",
+        "2",
+        "--out",
+        str(tmp_path / "sw"),
+        cwd=tmp_path,
+    )
+    assert ok.returncode == 0, ok.stderr
+    names = sorted(p.name for p in (tmp_path / "sw" / "runs").iterdir())
+    assert len(names) == 2
+    assert (tmp_path / "sw" / "comparison.csv").read_text().startswith("strategy,")
