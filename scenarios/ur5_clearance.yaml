@@ -21,10 +21,10 @@ controller:
   motion_step_mm: 1.0          # depth per half stroke: theta_screw = 1 mm / h, f_screw = v_a / 2 mm
   stiffness: [0.006, 0.006, 0.01, 0.003, 0.003, 0.003]   # paper's K_e, mm/N and deg/(N m) per step
   reference_wrench: [0, 0, -50, 0, 0, 0]
-  control_period_ms: 4
+  control_period_ms: 12          # controller period; set-points are filtered over it
   admittance_step_ms: 500
 run:
   depth_mm: 30                 # from the bottom of the chamfer
   window_mm: [22, 28]
-  timestep_ms: 1
+  timestep_ms: 2                # MuJoCo step (contact model validated at 1 and 2 ms)
   seed: 0

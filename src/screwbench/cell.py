@@ -287,6 +287,11 @@ class Cell:
 
     def read_wrench(self, data: mujoco.MjData, reader: WrenchReader) -> np.ndarray:
         """The environment's wrench on the peg (tool frame, at the tip) from `data`."""
+        if self.torque_adr == self.force_adr + 3:  # one slice: the common layout
+            return reader.read_raw(
+                data.sensordata[self.force_adr : self.force_adr + 6],
+                data.site_xmat[self.ft_site].reshape(3, 3),
+            )
         return reader.read(
             data.sensordata[self.force_adr : self.force_adr + 3],
             data.sensordata[self.torque_adr : self.torque_adr + 3],

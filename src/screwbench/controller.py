@@ -133,6 +133,8 @@ class InsertionController:
         self.gains = gains
         self.screw = screw
         self.previous_error: np.ndarray | None = None
+        self.per_period = gains.per_period
+        self.has_damping = bool(np.any(gains.damping))
 
     def step(self, wrench_tool: np.ndarray, dz_actual_m: float) -> np.ndarray:
         """Delta P (dx, dy, dz in m; dthx, dthy, dthz in rad), tool frame.
@@ -142,15 +144,12 @@ class InsertionController:
             dz_actual_m: insertion achieved during the last period (for Eq. 42).
         """
         g = self.gains
-        error = np.asarray(wrench_tool, float) - g.reference_wrench
-        rate = (
-            np.zeros(6)
-            if self.previous_error is None
-            else (error - self.previous_error) / g.period_s
-        )
-        self.previous_error = error
-        ratio = g.period_s / g.step_s
-        delta = (g.stiffness * error + g.damping * rate) * ratio
+        error = wrench_tool - g.reference_wrench
+        delta = self.per_period * error  # K_e (F - F_ref) T / T_s
+        if self.has_damping:  # + B_e (dF/dt) T / T_s, dF/dt from the last two periods
+            if self.previous_error is not None:
+                delta += g.damping * (error - self.previous_error) / g.step_s
+            self.previous_error = error
         # Axial: v_a is imposed, Eq. 41 only bounds the push (F_z below F_ref pulls back).
         delta[2] = g.insertion_speed_m_s * g.period_s + min(delta[2], 0.0)
         if self.screw is not None:
@@ -168,11 +167,14 @@ def joint_increment(
     """
     J = kinematics.tool_jacobian(q, "local")
     A = J @ J.T
-    A.flat[::7] += damping**2
+    A += _DAMPING_EYE * damping**2
     mujoco.mju_cholFactor(A, 0.0)
     y = np.empty(6)
     mujoco.mju_cholSolve(y, A, np.ascontiguousarray(delta_p_tool, dtype=float))
     return J.T @ y
+
+
+_DAMPING_EYE = np.eye(6)
 
 
 def cartesian_stiffness(kinematics: ArmKinematics, q: np.ndarray, kp: np.ndarray) -> np.ndarray:

@@ -73,7 +73,7 @@ class ControllerSection:
     stiffness: Vec6 = (0.006, 0.006, 0.01, 0.003, 0.003, 0.003)
     damping: Vec6 = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     reference_wrench: Vec6 = (0.0, 0.0, -50.0, 0.0, 0.0, 0.0)
-    control_period_ms: float = 4.0
+    control_period_ms: float = 12.0
     admittance_step_ms: float = 500.0
 
 
@@ -104,7 +104,7 @@ class RunSection:
 
     depth_mm: float = 30.0
     window_mm: Vec2 = (22.0, 28.0)
-    timestep_ms: float = 1.0
+    timestep_ms: float = 2.0
     seed: int = 0
     jam_time_s: float = 2.0
     approach_mm: float = 1.0

@@ -146,20 +146,22 @@ class WrenchReader:
             (F_x, F_y, F_z, M_x, M_y, M_z) of the environment on the peg, tool frame, moments
             about the chosen point (N, N m).
         """
-        raw = np.concatenate((force_site_raw, torque_site_raw))
-        if self.has_bias:
-            raw += self.bias
+        return self.read_raw(np.concatenate((force_site_raw, torque_site_raw)), R_world_site)
+
+    def read_raw(self, raw_site: np.ndarray, R_world_site: np.ndarray) -> np.ndarray:
+        """`read` with force and torque as one 6-vector (F_x, F_y, F_z, M_x, M_y, M_z)."""
+        raw = raw_site + self.bias if self.has_bias else np.array(raw_site, dtype=float)
         if self.has_noise:
             raw += self.rng.normal(0.0, 1.0, 6) * self.noise_std
-        self.saturated = bool((np.abs(raw) > self.range).any())
-        clipped = np.minimum(np.maximum(raw, -self.range), self.range) if self.saturated else raw
-        if self.filtered is None:
-            self.filtered = clipped
+        self.saturated = bool(np.abs(raw).__gt__(self.range).any())
+        if self.saturated:
+            raw = np.minimum(np.maximum(raw, -self.range), self.range)
+        if self.filtered is None or self.alpha == 1.0:
+            self.filtered = raw
         else:
-            self.filtered += self.alpha * (clipped - self.filtered)
+            self.filtered += self.alpha * (raw - self.filtered)
         # wrench_env = A (filtered - rest), rest = C (R_world_site^T m g): both maps are fixed.
-        weight_site = np.asarray(R_world_site).T @ self.weight_world
-        return self.A @ self.filtered - self.AC @ weight_site
+        return self.A @ self.filtered - self.AC @ (R_world_site.T @ self.weight_world)
 
 
 def _skew(v: np.ndarray) -> np.ndarray:

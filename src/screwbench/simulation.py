@@ -30,6 +30,8 @@ from screwbench.controller import (
 )
 from screwbench.scenario import Scenario
 
+HEALTH_EVERY = 25  # control periods between checks for MuJoCo warnings and non-finite state
+
 COLUMNS = (
     ["time_s", "depth_mm"]
     + [f"q{i}_rad" for i in range(1, 7)]
@@ -116,25 +118,38 @@ def run_scenario(scenario: Scenario, progress: Callable[[float], None] | None = 
     rows = 0
     step_time = 0.0
     clock = time.perf_counter
+    # Persistent views into MjData (MuJoCo never reallocates them): attribute lookups cost
+    # about a microsecond each, and the loop below is the hot path of every run.
+    qpos, ctrl = data.qpos, data.ctrl
+    q_view, ctrl_view = _view(qpos, cell.qpos_adr), _view(ctrl, cell.actuator_ids)
+    tool_pos, tool_z = data.site_xpos[cell.tool_site], data.site_xmat[cell.tool_site][2::3]
+    tip_pos = data.site_xpos[cell.peg_tip_site]
+    hole_origin, hole_z = cell.T_world_hole[:3, 3].copy(), cell.T_world_hole[:3, 2].copy()
+    sensor_raw = (
+        data.sensordata[cell.force_adr : cell.force_adr + 6]
+        if cell.torque_adr == cell.force_adr + 3
+        else None
+    )
+    R_site = data.site_xmat[cell.ft_site].reshape(3, 3)
     for k in range(n_periods):
         t0 = clock()
         mujoco.mj_step(m, data, nstep=substeps)
         step_time += clock() - t0
-        if data.warning.number.any():
-            names = [mujoco.mjtWarning(i).name for i, n in enumerate(data.warning.number) if n]
-            reason = f"MuJoCo warning {', '.join(names)} at t = {data.time:.3f} s"
-            break
-        if not math.isfinite(float(data.qpos.sum() + data.qvel.sum())):
-            reason = f"non-finite state at t = {data.time:.3f} s"
-            break
-        wrench = cell.read_wrench(data, reader)
-        q = data.qpos[cell.qpos_adr]
+        if k % HEALTH_EVERY == 0:
+            reason = _health(data)
+            if reason:
+                break
+        if sensor_raw is not None:
+            wrench = reader.read_raw(sensor_raw, R_site)
+        else:
+            wrench = cell.read_wrench(data, reader)
+        q = q_view if q_view is not None else qpos[cell.qpos_adr]
         # Actual insertion increment along the tool axis, from the measured joints (MuJoCo's
         # tool site is the same forward kinematics as Pinocchio's, to 1e-15 m).
-        p_tool = data.site_xpos[cell.tool_site].copy()
-        dz_actual = float((p_tool - p_prev) @ data.site_xmat[cell.tool_site][2::3])
+        p_tool = tool_pos.copy()
+        dz_actual = float((p_tool - p_prev) @ tool_z)
         p_prev = p_tool
-        depth = cell.depth_m(data)
+        depth = float((tip_pos - hole_origin) @ hole_z)
         row = table[k]
         row[0], row[1], row[2:8], row[8:14] = data.time, depth * 1e3, q, wrench
         if data.ncon:
@@ -149,15 +164,18 @@ def run_scenario(scenario: Scenario, progress: Callable[[float], None] | None = 
         delta_p = controller.step(wrench, dz_actual)
         row[14:20] = delta_p * scale
         dq = joint_increment(kin, q_sp, delta_p)
-        over = float((np.abs(dq) * inv_max_dq).max())
+        over = np.abs(dq).__mul__(inv_max_dq).max()
         if over > 1.0:  # joint speed limits: slow the whole increment down
             dq /= over
         q_sp = q_sp + dq
-        if (np.abs(q_sp - mid) > half_range).any():
+        if np.abs(q_sp - mid).__gt__(half_range).any():
             j = int(np.argmax(np.abs(q_sp - mid) - half_range))
             reason = f"joint {j + 1} set-point left its limits at t = {data.time:.3f} s"
             break
-        data.ctrl[cell.actuator_ids] = q_sp
+        if ctrl_view is not None:
+            ctrl_view[:] = q_sp
+        else:
+            ctrl[cell.actuator_ids] = q_sp
         if depth >= target:
             status, reason = "inserted", f"reached {target * 1e3:g} mm"
             break
@@ -177,11 +195,32 @@ def run_scenario(scenario: Scenario, progress: Callable[[float], None] | None = 
     else:
         status = "jammed"
         reason = f"time limit: {max_time:.0f} s without reaching {target * 1e3:g} mm"
+    health = _health(data)
+    if health:  # a warning in the last few periods still aborts the run
+        status, reason = "aborted", health
     table = table[:rows]
     wall = time.perf_counter() - wall_start
     summary = summarize(scenario, status, reason, table, wall, gain_eigs)
     summary["mj_step_time_s"] = step_time
     return RunResult(scenario, status, reason, table, summary, cell)
+
+
+def _view(array: np.ndarray, index: np.ndarray) -> np.ndarray | None:
+    """A slice view of `array` at `index` if the indices are contiguous, else None."""
+    start = int(index[0])
+    if np.array_equal(index, np.arange(start, start + len(index))):
+        return array[start : start + len(index)]
+    return None
+
+
+def _health(data: mujoco.MjData) -> str:
+    """Why the state is unusable ("" if it is fine): a MuJoCo warning or a non-finite value."""
+    if data.warning.number.any():
+        names = [mujoco.mjtWarning(i).name for i, n in enumerate(data.warning.number) if n]
+        return f"MuJoCo warning {', '.join(names)} at t = {data.time:.3f} s"
+    if not math.isfinite(float(data.qpos.sum() + data.qvel.sum())):
+        return f"non-finite state at t = {data.time:.3f} s"
+    return ""
 
 
 def summarize(
