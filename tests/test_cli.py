@@ -122,3 +122,4 @@ def test_sweep_runs_the_grid_and_writes_the_comparison(tmp_path):
     names = sorted(p.name for p in (tmp_path / "sw" / "runs").iterdir())
     assert len(names) == 2
     assert (tmp_path / "sw" / "comparison.csv").read_text().startswith("strategy,")
+    assert "fz_overlay.png" in ok.stdout and "comparison.csv" in ok.stdout

@@ -157,10 +157,9 @@ def _sweep(args: argparse.Namespace) -> int:
     if bar is not None:
         bar.close()
     print(format_table(rows))
-    print(
-        f"  runs in {out}/runs/, comparison in {out}/: comparison.json, comparison.csv, "
-        "fz_overlay.png"
-    )
+    per_run = "summary.json, timeseries.csv, fz_vs_depth.png" + (", run.rrd" if args.rerun else "")
+    print(f"  table: {out}/comparison.json, {out}/comparison.csv")
+    print(f"  F_z overlay: {out}/fz_overlay.png; per run in {out}/runs/<run>/: {per_run}")
     return 0
 
 
