@@ -19,7 +19,8 @@ from screwbench.controller import (
     joint_increment,
     loop_gain,
 )
-from screwbench.scenario import ControllerSection
+from screwbench.scenario import Scenario
+from screwbench.simulation import admittance_gains
 
 PAPER_KE = (0.006, 0.006, 0.01, 0.003, 0.003, 0.003)
 F_REF = (0.0, 0.0, -50.0, 0.0, 0.0, 0.0)
@@ -106,15 +107,7 @@ def test_joint_increment_moves_the_tool_by_delta_p(robot):
 @pytest.mark.parametrize("robot", ["irb1200_5_09", "irb1200_7_07", "ur5"])
 def test_default_gains_are_a_contracting_loop(robot):
     cell = cached_cell(CellConfig(robot=robot))
-    c = ControllerSection()
-    g = AdmittanceGains.from_paper_units(
-        c.stiffness,
-        c.damping,
-        c.reference_wrench,
-        c.control_period_ms * 1e-3,
-        1e-3,
-        c.admittance_step_ms * 1e-3,
-    )
+    g = admittance_gains(Scenario())
     kp = cell.model.actuator_gainprm[cell.actuator_ids, 0]
     K = cartesian_stiffness(cell.kinematics, cell.q_home, kp)
     eigs = loop_gain(g, K)

@@ -1,7 +1,7 @@
 """screwbench: a headless MuJoCo testbench for screw insertion in peg-in-hole assembly."""
 
 from screwbench.cell import Cell, CellConfig, ContactConfig, build_cell
-from screwbench.errors import ConfigError, RobotModelError, ScrewbenchError, SimulationError
+from screwbench.errors import ConfigError, RobotModelError, ScrewbenchError
 from screwbench.sensor import SensorConfig, WrenchReader
 
 __all__ = [
@@ -12,7 +12,6 @@ __all__ = [
     "RobotModelError",
     "ScrewbenchError",
     "SensorConfig",
-    "SimulationError",
     "WrenchReader",
     "build_cell",
 ]

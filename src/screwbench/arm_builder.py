@@ -22,7 +22,6 @@ from screwbench.urdf_chain import SerialChain
 # and never each other), so the contact solver works on the peg/hole pair alone.
 ARM_CONTYPE, ARM_CONAFFINITY = 2, 0
 TABLE_CONTYPE, TABLE_CONAFFINITY = 0, 2
-PART_CONTYPE, PART_CONAFFINITY = 1, 1
 
 ATTACHMENT_SITE = "attachment_site"
 

@@ -259,6 +259,11 @@ class Cell:
         self.actuator_ids = np.array([m.actuator(n).id for n in self.actuator_names])
         self.force_adr = m.sensor("ft_force").adr[0]
         self.torque_adr = m.sensor("ft_torque").adr[0]
+        # The builder adds the arm's joints and servos first and the torque sensor right after
+        # the force sensor: slices, not index lists, address them (the run loop relies on it).
+        assert self.torque_adr == self.force_adr + 3
+        assert np.array_equal(self.qpos_adr, np.arange(6))
+        assert np.array_equal(self.actuator_ids, np.arange(6))
 
     @property
     def radial_clearance_m(self) -> float:
@@ -287,14 +292,8 @@ class Cell:
 
     def read_wrench(self, data: mujoco.MjData, reader: WrenchReader) -> np.ndarray:
         """The environment's wrench on the peg (tool frame, at the tip) from `data`."""
-        if self.torque_adr == self.force_adr + 3:  # one slice: the common layout
-            return reader.read_raw(
-                data.sensordata[self.force_adr : self.force_adr + 6],
-                data.site_xmat[self.ft_site].reshape(3, 3),
-            )
-        return reader.read(
-            data.sensordata[self.force_adr : self.force_adr + 3],
-            data.sensordata[self.torque_adr : self.torque_adr + 3],
+        return reader.read_raw(
+            data.sensordata[self.force_adr : self.force_adr + 6],
             data.site_xmat[self.ft_site].reshape(3, 3),
         )
 

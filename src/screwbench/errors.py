@@ -27,7 +27,3 @@ class ConfigError(ScrewbenchError, ValueError):
 
 class RobotModelError(ScrewbenchError):
     """A robot description cannot be used (file not found, not a 6-DOF serial chain)."""
-
-
-class SimulationError(ScrewbenchError):
-    """The simulation became invalid (MuJoCo warning, non-finite state)."""

@@ -62,7 +62,8 @@ class RunResult:
     cell: Cell = field(repr=False)
 
 
-def _gains(s: Scenario) -> AdmittanceGains:
+def admittance_gains(s: Scenario) -> AdmittanceGains:
+    """The Eq. 41 gains of a scenario, in SI."""
     c = s.controller
     return AdmittanceGains.from_paper_units(
         c.stiffness,
@@ -85,7 +86,7 @@ def run_scenario(scenario: Scenario, progress: Callable[[float], None] | None = 
     cell = build_cell(scenario.cell_config())
     m, kin = cell.model, cell.kinematics
     data = cell.make_data()
-    gains = _gains(scenario)
+    gains = admittance_gains(scenario)
     period = gains.period_s
     substeps = int(round(period / m.opt.timestep))
     reader = cell.wrench_reader(sample_period_s=period)
@@ -120,16 +121,11 @@ def run_scenario(scenario: Scenario, progress: Callable[[float], None] | None = 
     clock = time.perf_counter
     # Persistent views into MjData (MuJoCo never reallocates them): attribute lookups cost
     # about a microsecond each, and the loop below is the hot path of every run.
-    qpos, ctrl = data.qpos, data.ctrl
-    q_view, ctrl_view = _view(qpos, cell.qpos_adr), _view(ctrl, cell.actuator_ids)
+    q_view, ctrl_view = data.qpos[:6], data.ctrl[:6]  # the arm comes first (Cell checks)
     tool_pos, tool_z = data.site_xpos[cell.tool_site], data.site_xmat[cell.tool_site][2::3]
     tip_pos = data.site_xpos[cell.peg_tip_site]
     hole_origin, hole_z = cell.T_world_hole[:3, 3].copy(), cell.T_world_hole[:3, 2].copy()
-    sensor_raw = (
-        data.sensordata[cell.force_adr : cell.force_adr + 6]
-        if cell.torque_adr == cell.force_adr + 3
-        else None
-    )
+    sensor_raw = data.sensordata[cell.force_adr : cell.force_adr + 6]
     R_site = data.site_xmat[cell.ft_site].reshape(3, 3)
     for k in range(n_periods):
         t0 = clock()
@@ -139,11 +135,8 @@ def run_scenario(scenario: Scenario, progress: Callable[[float], None] | None = 
             reason = _health(data)
             if reason:
                 break
-        if sensor_raw is not None:
-            wrench = reader.read_raw(sensor_raw, R_site)
-        else:
-            wrench = cell.read_wrench(data, reader)
-        q = q_view if q_view is not None else qpos[cell.qpos_adr]
+        wrench = reader.read_raw(sensor_raw, R_site)
+        q = q_view
         # Actual insertion increment along the tool axis, from the measured joints (MuJoCo's
         # tool site is the same forward kinematics as Pinocchio's, to 1e-15 m).
         p_tool = tool_pos.copy()
@@ -172,10 +165,7 @@ def run_scenario(scenario: Scenario, progress: Callable[[float], None] | None = 
             j = int(np.argmax(np.abs(q_sp - mid) - half_range))
             reason = f"joint {j + 1} set-point left its limits at t = {data.time:.3f} s"
             break
-        if ctrl_view is not None:
-            ctrl_view[:] = q_sp
-        else:
-            ctrl[cell.actuator_ids] = q_sp
+        ctrl_view[:] = q_sp
         if depth >= target:
             status, reason = "inserted", f"reached {target * 1e3:g} mm"
             break
@@ -203,14 +193,6 @@ def run_scenario(scenario: Scenario, progress: Callable[[float], None] | None = 
     summary = summarize(scenario, status, reason, table, wall, gain_eigs)
     summary["mj_step_time_s"] = step_time
     return RunResult(scenario, status, reason, table, summary, cell)
-
-
-def _view(array: np.ndarray, index: np.ndarray) -> np.ndarray | None:
-    """A slice view of `array` at `index` if the indices are contiguous, else None."""
-    start = int(index[0])
-    if np.array_equal(index, np.arange(start, start + len(index))):
-        return array[start : start + len(index)]
-    return None
 
 
 def _health(data: mujoco.MjData) -> str:
