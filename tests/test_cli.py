@@ -34,6 +34,16 @@ def test_run_writes_the_outputs_and_compare_reads_them(tmp_path):
         "run.rrd",
     }
     assert "run.rrd" in lin.stdout and "inserted" in lin.stdout
+    rrd = (tmp_path / "lin" / "run.rrd").read_bytes()
+    assert rrd[:4] == b"RRF2"  # a rerun recording file
+    for entity in (
+        b"/wrench/fz_n",
+        b"/motion/depth_mm",
+        b"/world/peg",
+        b"/world/hole",
+        b"/world/arm",
+    ):
+        assert entity in rrd
     scr = _cli(
         "run",
         str(scenario),
