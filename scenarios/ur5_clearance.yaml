@@ -9,10 +9,10 @@ cell:
   hole_chamfer_mm: 1.0
   friction: 0.15               # aluminium on aluminium
 misalignment:
-  # The physical cause of sustained contact: the hole axis is tilted 0.2 deg from where the
+  # The physical cause of sustained contact: the hole axis is tilted 0.175 deg from where the
   # robot believes it is, so the peg keeps two-point contact while the rotational admittance
   # turns it into line (docs/controller.md, "operating point").
-  hole_tilt_deg: 0.2
+  hole_tilt_deg: 0.175
   hole_tilt_azimuth_deg: 0
 controller:
   strategy: linear

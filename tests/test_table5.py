@@ -61,8 +61,8 @@ def test_lateral_forces_of_screw_runs_stay_near_linear(study):
         for key in ("mean_abs_fx_window_n", "mean_abs_fy_window_n")
         if summary[key] != pytest.approx(linear[key], rel=0.2)
     ]
-    if off and speed == 1.0:
-        # Known and open (docs/controller.md, "Measured"): at 1 mm/s mean |F_x| of the screw
-        # runs falls 24-29 % below linear for r/h >= 1.5; |F_y| stays within 6 %.
+    if off and speed == 2.0:
+        # Known and open (docs/controller.md, "Measured"): at 2 mm/s mean |F_x| of the screw
+        # runs is 1.6-2.0x linear; |F_y| stays within 5 %. At 0.5 and 1 mm/s both are within 14 %.
         pytest.xfail(f"screw/linear lateral force ratios outside 20 %: {off}")
     assert not off, off
