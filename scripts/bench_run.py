@@ -46,18 +46,19 @@ def main() -> None:
     )
 
     depth = args.sweep_depth_mm
-    grid = {"controller.r_over_h": [0, 0.6, 1, 1.5, 2], "run.depth_mm": [depth]}
+    grid = {
+        "controller.r_over_h": [0, 0.6, 1, 1.5, 2],
+        "run.depth_mm": [depth],
+        "run.window_mm": [[0, depth]],
+    }
+    repeats = 2
+    n = repeats * len(grid["controller.r_over_h"])
     times = {}
     with tempfile.TemporaryDirectory() as tmp:
-        scenario = Path(tmp) / "bench.yaml"
-        scenario.write_text(
-            SCENARIO.read_text().replace("window_mm: [22, 28]", f"window_mm: [0, {depth}]")
-        )
         for workers in (1, 2):
             start = time.perf_counter()
-            sweep(scenario, grid, Path(tmp) / f"w{workers}", repeats=2, workers=workers)
+            sweep(SCENARIO, grid, Path(tmp) / f"w{workers}", repeats=repeats, workers=workers)
             times[workers] = time.perf_counter() - start
-    n = 10
     print(
         f"{n}-run sweep (depth {depth:g} mm): 1 worker {times[1]:.1f} s "
         f"({60 * n / times[1]:.1f} runs/min), 2 workers {times[2]:.1f} s "

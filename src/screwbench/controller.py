@@ -1,6 +1,6 @@
 """The insertion controller: Eq. 41 admittance, Eq. 42 screw term, Jacobian map to joints.
 
-Per control period T (the paper's "motion step" of the admittance, 4 ms by default):
+Per admittance step T_s (applied in fractions T / T_s every control period T):
 
     Delta P = K_e (F - F_ref) + B_e (dF/dt - dF_ref/dt)                     (Eq. 41)
 
@@ -38,7 +38,7 @@ from screwbench.kinematics import ArmKinematics
 
 @dataclass(frozen=True)
 class AdmittanceGains:
-    """Eq. 41 in SI, per control period.
+    """Eq. 41 in SI, per admittance step T_s (see `per_period` for one control period).
 
     Attributes:
         stiffness: K_e diagonal (m/N x3, rad/(N m) x3).

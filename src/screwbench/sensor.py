@@ -153,7 +153,7 @@ class WrenchReader:
         raw = raw_site + self.bias if self.has_bias else np.array(raw_site, dtype=float)
         if self.has_noise:
             raw += self.rng.normal(0.0, 1.0, 6) * self.noise_std
-        self.saturated = bool(np.abs(raw).__gt__(self.range).any())
+        self.saturated = bool((np.abs(raw) > self.range).any())
         if self.saturated:
             raw = np.minimum(np.maximum(raw, -self.range), self.range)
         if self.filtered is None or self.alpha == 1.0:

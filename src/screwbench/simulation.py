@@ -123,8 +123,6 @@ def run_scenario(scenario: Scenario, progress: Callable[[float], None] | None = 
     # about a microsecond each, and the loop below is the hot path of every run.
     q_view, ctrl_view = data.qpos[:6], data.ctrl[:6]  # the arm comes first (Cell checks)
     tool_pos, tool_z = data.site_xpos[cell.tool_site], data.site_xmat[cell.tool_site][2::3]
-    tip_pos = data.site_xpos[cell.peg_tip_site]
-    hole_origin, hole_z = cell.T_world_hole[:3, 3].copy(), cell.T_world_hole[:3, 2].copy()
     sensor_raw = data.sensordata[cell.force_adr : cell.force_adr + 6]
     R_site = data.site_xmat[cell.ft_site].reshape(3, 3)
     for k in range(n_periods):
@@ -136,15 +134,14 @@ def run_scenario(scenario: Scenario, progress: Callable[[float], None] | None = 
             if reason:
                 break
         wrench = reader.read_raw(sensor_raw, R_site)
-        q = q_view
         # Actual insertion increment along the tool axis, from the measured joints (MuJoCo's
         # tool site is the same forward kinematics as Pinocchio's, to 1e-15 m).
         p_tool = tool_pos.copy()
         dz_actual = float((p_tool - p_prev) @ tool_z)
         p_prev = p_tool
-        depth = float((tip_pos - hole_origin) @ hole_z)
+        depth = cell.depth_m(data)
         row = table[k]
-        row[0], row[1], row[2:8], row[8:14] = data.time, depth * 1e3, q, wrench
+        row[0], row[1], row[2:8], row[8:14] = data.time, depth * 1e3, q_view, wrench
         if data.ncon:
             row[20] = 1e3 * (data.contact.includemargin - data.contact.dist).max()
         rows = k + 1
@@ -157,11 +154,11 @@ def run_scenario(scenario: Scenario, progress: Callable[[float], None] | None = 
         delta_p = controller.step(wrench, dz_actual)
         row[14:20] = delta_p * scale
         dq = joint_increment(kin, q_sp, delta_p)
-        over = np.abs(dq).__mul__(inv_max_dq).max()
+        over = (np.abs(dq) * inv_max_dq).max()
         if over > 1.0:  # joint speed limits: slow the whole increment down
             dq /= over
         q_sp = q_sp + dq
-        if np.abs(q_sp - mid).__gt__(half_range).any():
+        if (np.abs(q_sp - mid) > half_range).any():
             j = int(np.argmax(np.abs(q_sp - mid) - half_range))
             reason = f"joint {j + 1} set-point left its limits at t = {data.time:.3f} s"
             break
@@ -216,7 +213,7 @@ def summarize(
     """The summary.json content of a run."""
     col = {name: i for i, name in enumerate(COLUMNS)}
     lo, hi = scenario.run.window_mm
-    depth = table[:, col["depth_mm"]] if len(table) else np.zeros(0)
+    depth = table[:, col["depth_mm"]]
     window = (depth >= lo) & (depth <= hi)
     in_window = bool(window.any())
 
@@ -226,8 +223,8 @@ def summarize(
         values = table[window, col[name]]
         return float(np.mean(np.abs(values) if absolute else values))
 
-    forces = table[:, col["fx_n"] : col["fz_n"] + 1] if len(table) else np.zeros((0, 3))
-    t = table[:, col["time_s"]] if len(table) else np.zeros(0)
+    forces = table[:, col["fx_n"] : col["fz_n"] + 1]
+    t = table[:, col["time_s"]]
     speed = None
     if window.sum() > 1:
         tw, dw = t[window], depth[window]
