@@ -18,7 +18,7 @@ controller:
   strategy: linear
   r_over_h: 1.0
   insertion_speed_mm_s: 1.0
-  motion_step_mm: 1.0          # depth per half stroke: theta_screw = 1 mm / h, f_screw = v_a / 2 mm
+  motion_step_mm: 1.0          # depth per half cycle: theta_screw = +-1 mm / (2 h), f_screw = v_a / 2 mm
   stiffness: [0.006, 0.006, 0.01, 0.003, 0.003, 0.003]   # paper's K_e, mm/N and deg/(N m) per step
   reference_wrench: [0, 0, -50, 0, 0, 0]
   control_period_ms: 12          # controller period; set-points are filtered over it

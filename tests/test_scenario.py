@@ -12,11 +12,27 @@ from screwbench.scenario import Scenario, load_scenario, scenario_from_dict
 SCENARIOS = Path(__file__).resolve().parents[1] / "scenarios"
 
 
-@pytest.mark.parametrize("path", sorted(SCENARIOS.glob("*.yaml")), ids=lambda p: p.name)
+SWEEP_FILES = {"jam_rate.yaml"}
+
+
+@pytest.mark.parametrize(
+    "path",
+    sorted(p for p in SCENARIOS.glob("*.yaml") if p.name not in SWEEP_FILES),
+    ids=lambda p: p.name,
+)
 def test_shipped_scenarios_load(path):
     scenario = load_scenario(path)
     assert scenario.name
     scenario.cell_config().validate()
+
+
+@pytest.mark.parametrize("name", sorted(SWEEP_FILES))
+def test_shipped_sweep_files_load(name):
+    from screwbench.sweeps import load_sweep_file, random_jobs
+
+    spec = load_sweep_file(SCENARIOS / name)
+    for job in random_jobs(spec)[:4]:
+        load_scenario(spec.scenario, list(job.overrides))
 
 
 def test_units_are_converted_at_the_boundary():

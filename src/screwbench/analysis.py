@@ -6,9 +6,7 @@ import csv
 import itertools
 import json
 import math
-import os
 from collections.abc import Callable
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -206,18 +204,6 @@ def _slug(value: Any) -> str:
     return str(value)
 
 
-def _run_one(args: tuple[str, str, list[str], str, bool]) -> tuple[str, str]:
-    scenario_path, name, overrides, out_dir, rerun = args
-    from screwbench.recorder import write_run
-    from screwbench.scenario import load_scenario
-    from screwbench.simulation import run_scenario
-
-    scenario = load_scenario(scenario_path, overrides)
-    result = run_scenario(scenario)
-    write_run(result, Path(out_dir) / name, rerun=rerun)
-    return name, result.status
-
-
 def sweep(
     scenario_path: Path,
     grid: dict[str, list[Any]],
@@ -226,19 +212,30 @@ def sweep(
     workers: int | None = None,
     rerun: bool = False,
     progress: Callable[[str, str], None] | None = None,
+    scheduler: str | None = None,
+    dask_local: int | None = None,
 ) -> list[dict[str, Any]]:
-    """Run the grid in parallel processes; write runs/ and the comparison into `out_dir`."""
+    """Run the grid in parallel; write runs/, results.* and the comparison into `out_dir`.
+
+    `scheduler` / `dask_local` run it on a Dask cluster instead of the local process pool; a
+    rerun of the same command skips the runs already finished (`screwbench.sweeps`).
+    """
     from screwbench.scenario import load_scenario
+    from screwbench.sweeps import Job, run_jobs
 
     runs = grid_overrides(grid, repeats)
     for _, overrides in runs:  # validate every grid point before starting any
         load_scenario(scenario_path, overrides)
-    run_dir = out_dir / "runs"
-    jobs = [(str(scenario_path), name, ov, str(run_dir), rerun) for name, ov in runs]
-    workers = workers or min(len(jobs), os.cpu_count() or 1)
-    with ProcessPoolExecutor(max_workers=workers) as pool:
-        for name, status in pool.map(_run_one, jobs):
-            if progress is not None:
-                progress(name, status)
-    records = [load_run(run_dir / name) for name, _ in runs]
+    jobs = [Job(name, tuple(ov)) for name, ov in runs]
+    rows = run_jobs(
+        scenario_path,
+        jobs,
+        out_dir,
+        workers=workers,
+        scheduler=scheduler,
+        dask_local=dask_local,
+        rerun=rerun,
+        progress=None if progress is None else lambda r: progress(r["name"], r["status"]),
+    )
+    records = [load_run(out_dir / "runs" / r["name"]) for r in rows if r["status"] != "failed"]
     return write_comparison(records, out_dir)

@@ -525,6 +525,9 @@ def build_cell(config: CellConfig | None = None) -> Cell:
         np.eye(3), np.array([0, 0, -(c_depth + cfg.peg_diameter_m / 2 + cfg.approach_height_m)])
     )
     q_home = kin.solve_ik(T_home, np.array(profile.ik_seed_rad))
+    # The last joint turns the peg (Eq. 42): take its equivalent in [-pi, pi) so a continuous
+    # screw in the positive sense has 3 pi of travel before the +-2 pi limit, not pi.
+    q_home[5] = (q_home[5] + math.pi) % (2.0 * math.pi) - math.pi
     if np.any(q_home < kin.lower_rad) or np.any(q_home > kin.upper_rad):
         from screwbench.errors import RobotModelError
 

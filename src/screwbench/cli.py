@@ -9,6 +9,7 @@ from __future__ import annotations
 import argparse
 import math
 import sys
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -127,10 +128,99 @@ def _compare(args: argparse.Namespace) -> int:
     return 0
 
 
+def _is_sweep_file(path: str) -> bool:
+    import yaml
+
+    try:
+        tree = yaml.safe_load(Path(path).read_text())
+    except (OSError, yaml.YAMLError):
+        return False
+    return isinstance(tree, dict) and ("random" in tree or "samples" in tree)
+
+
+def _random_sweep(args: argparse.Namespace) -> int:
+    import json
+
+    from screwbench.scenario import load_scenario
+    from screwbench.sweeps import load_sweep_file, random_jobs, run_jobs, success_rates
+
+    spec = load_sweep_file(args.scenario)
+    jobs = random_jobs(spec)
+    for job in jobs:  # validate every run before starting any
+        load_scenario(spec.scenario, list(job.overrides))
+    out = Path(args.out) if args.out else Path("runs") / f"{Path(args.scenario).stem}_sweep"
+    bar = _progress_bar(len(jobs), "sweep")
+    count = [0]
+
+    def progress(row: dict) -> None:
+        count[0] += 1
+        if bar is not None:
+            bar.update(1)
+        else:
+            print(f"  [{count[0]}/{len(jobs)}] {row['name']}: {row['status']}", flush=True)
+
+    rows = run_jobs(
+        spec.scenario,
+        jobs,
+        out,
+        workers=args.workers,
+        scheduler=args.scheduler,
+        dask_local=args.dask_local,
+        write_runs=False,
+        progress=progress,
+    )
+    if bar is not None:
+        bar.close()
+    levels = spec.levels or {}
+    key = levels.get("key") or (next(iter(spec.random)) if spec.random else None)
+    if key is None:
+        print(f"  results: {out}/results.csv, {out}/results.parquet")
+        return 0
+    values = [r[key] for r in rows]
+    edges = np.asarray(levels.get("edges") or np.linspace(min(values), max(values) + 1e-12, 5))
+    rates = success_rates(rows, key, edges)
+    (out / "success_rates.json").write_text(json.dumps({"key": key, "bins": rates}, indent=2))
+    _plot_success(rates, key, out / "success_rate.png")
+    print(f"success rate by {key}:")
+    for variant, bins in rates.items():
+        cells = ", ".join(
+            f"[{b['lo']:.3g}, {b['hi']:.3g}): {b['success_rate']:.0%} of {b['runs']}" for b in bins
+        )
+        print(f"  {variant:8s} {cells}")
+    print(f"  results: {out}/results.csv, {out}/results.parquet, {out}/success_rate.png")
+    return 0
+
+
+def _plot_success(rates: dict, key: str, path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6.4, 4.0))
+    for variant, bins in rates.items():
+        mid = [0.5 * (b["lo"] + b["hi"]) for b in bins]
+        ax.plot(mid, [100 * b["success_rate"] for b in bins], "o-", label=variant)
+    ax.set_xlabel(key)
+    ax.set_ylabel("inserted (%)")
+    ax.set_ylim(-5, 105)
+    ax.grid(alpha=0.3)
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
 def _sweep(args: argparse.Namespace) -> int:
     from screwbench.analysis import format_table, parse_grid, sweep
     from screwbench.scenario import load_scenario
 
+    if _is_sweep_file(args.scenario):
+        if args.param:
+            raise ScrewbenchError(f"{args.scenario}: a sweep file takes no --param")
+        return _random_sweep(args)
+    if not args.param:
+        raise ScrewbenchError(f"{args.scenario}: a scenario needs at least one --param")
     scenario = load_scenario(args.scenario)
     grid = parse_grid(args.param)
     out = Path(args.out) if args.out else Path("runs") / f"{scenario.name}_sweep"
@@ -153,6 +243,8 @@ def _sweep(args: argparse.Namespace) -> int:
         args.workers,
         rerun=args.rerun,
         progress=progress,
+        scheduler=args.scheduler,
+        dask_local=args.dask_local,
     )
     if bar is not None:
         bar.close()
@@ -160,6 +252,100 @@ def _sweep(args: argparse.Namespace) -> int:
     per_run = "summary.json, timeseries.csv, fz_vs_depth.png" + (", run.rrd" if args.rerun else "")
     print(f"  table: {out}/comparison.json, {out}/comparison.csv")
     print(f"  F_z overlay: {out}/fz_overlay.png; per run in {out}/runs/<run>/: {per_run}")
+    return 0
+
+
+def _plan(args: argparse.Namespace) -> int:
+
+    from screwbench.errors import ConfigError
+    from screwbench.planner import PlanInputs, plan
+
+    flags = {
+        "clearance_m": "--clearance-mm",
+        "axis_offset_m": "--axis-offset-mm",
+        "radius_m": "--radius-mm",
+        "speed_m_s": "--speed-mm-s",
+    }
+    try:
+        result = _planned(PlanInputs, plan, args)
+    except ConfigError as exc:
+        flag = flags.get(exc.param, "--" + exc.param.replace("_", "-"))
+        raise ScrewbenchError(f"{flag}: {exc.problem}") from None
+    return _print_plan(result, args.json)
+
+
+def _planned(PlanInputs, plan, args: argparse.Namespace):
+    return plan(
+        PlanInputs(
+            clearance_m=args.clearance_mm * 1e-3,
+            axis_offset_m=args.axis_offset_mm * 1e-3,
+            resonance_hz=args.resonance_hz,
+            radius_m=args.radius_mm * 1e-3,
+            speed_m_s=args.speed_mm_s * 1e-3,
+            k_m=args.k_m,
+            k_i=args.k_i,
+            k_f=args.k_f,
+            r_over_h=args.r_over_h,
+            preferred_motion_step_m=args.motion_step_mm * 1e-3,
+        )
+    )
+
+
+def _print_plan(result, as_json: bool) -> int:
+    import json
+
+    if as_json:
+        print(json.dumps(result.to_dict()))
+        return 0
+    print(
+        f"bounds: theta_screw <= {result.theta_screw_deg_max:.4g} deg (Eq. 28), "
+        f"f_screw <= {result.f_screw_hz_max:.4g} Hz (Eq. 30), "
+        f"{result.r_over_h_min:.4g} <= r/h <= {result.r_over_h_max:.4g} (Eq. 32; Eq. 28 + 30)"
+    )
+    if not result.feasible:
+        print("no feasible reciprocation:")
+        for v in result.violated:
+            print(f"  {v}")
+        return 0
+    print(
+        f"choice: r/h = {result.r_over_h:.4g}, theta_screw = +-{result.theta_screw_deg:.4g} deg, "
+        f"f_screw = {result.f_screw_hz:.4g} Hz, w = {result.rate_deg_s:.4g} deg/s; "
+        f"scenario: controller.r_over_h={result.r_over_h:.6g} "
+        f"controller.motion_step_mm={result.motion_step_mm:.6g}"
+    )
+    return 0
+
+
+def _jamming_diagram(args: argparse.Namespace) -> int:
+    import json
+
+    from screwbench.analysis import load_run
+    from screwbench.jamming_diagram import diagram_data, plot_diagram
+
+    for name in ("mu", "depth_mm", "radius_mm"):
+        if not getattr(args, name) > 0:
+            raise ScrewbenchError(f"--{name.replace('_', '-')}: must be > 0")
+    if args.r_over_h < 0:
+        raise ScrewbenchError("--r-over-h: must be >= 0")
+    points = []
+    for run in args.runs or []:
+        point = load_run(Path(run)).summary.get("jamming_point")
+        if point is None:
+            raise ScrewbenchError(f"{run}: the run never reached its depth window (no point)")
+        points.append((Path(run).name, point["fx_over_fz"], point["my_over_rfz"]))
+    data = diagram_data(args.mu, args.depth_mm * 1e-3, args.radius_mm * 1e-3, args.r_over_h)
+    out = Path(args.out) if args.out else Path("runs") / "jamming_diagram"
+    out.mkdir(parents=True, exist_ok=True)
+    plot_diagram(data, out / "jamming_diagram.png", points)
+    (out / "jamming_diagram.json").write_text(json.dumps(data, indent=2) + "\n")
+    if args.json:
+        print(json.dumps(data))
+    else:
+        print(
+            f"S_linear = {data['area_linear']:.4g}, S_screw = {data['area_screw']:.4g}, "
+            f"S_screw / S_linear = {data['area_ratio']:.4f} (= 1 + (r/h)^2)"
+        )
+        print(f"  written to {out}/: jamming_diagram.png, jamming_diagram.json")
     return 0
 
 
@@ -199,11 +385,11 @@ def build_parser() -> argparse.ArgumentParser:
     compare.set_defaults(func=_compare)
 
     sw = sub.add_parser("sweep", help="run a scenario over a parameter grid in parallel")
-    sw.add_argument("scenario")
+    sw.add_argument("scenario", help="a scenario YAML (with --param) or a sweep YAML (random)")
     sw.add_argument(
         "--param",
         action="append",
-        required=True,
+        default=[],
         metavar="KEY.PATH=V1,V2,...",
         help="a grid axis; controller.r_over_h=0 means the linear strategy",
     )
@@ -211,13 +397,51 @@ def build_parser() -> argparse.ArgumentParser:
     sw.add_argument("--workers", type=int, default=None)
     sw.add_argument("--out", help="output folder (default runs/<name>_sweep)")
     sw.add_argument("--rerun", action="store_true", help="also write run.rrd per run")
+    sw.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="run on a Dask cluster")
+    sw.add_argument(
+        "--dask-local", type=int, metavar="N", help="start a Dask LocalCluster of N workers"
+    )
     sw.set_defaults(func=_sweep)
+
+    pl = sub.add_parser("plan", help="reciprocation parameters that satisfy Eq. 28-32")
+    pl.add_argument("--clearance-mm", type=float, required=True, help="hole minus peg diameter")
+    pl.add_argument("--axis-offset-mm", type=float, required=True)
+    pl.add_argument("--resonance-hz", type=float, required=True)
+    pl.add_argument("--k-m", type=float, default=0.3)
+    pl.add_argument("--k-i", type=float, default=0.3)
+    pl.add_argument("--k-f", type=float, default=0.7)
+    pl.add_argument("--radius-mm", type=float, default=15.0)
+    pl.add_argument("--speed-mm-s", type=float, default=1.0)
+    pl.add_argument("--r-over-h", type=float, default=None, help="default: Eq. 32's minimum")
+    pl.add_argument(
+        "--motion-step-mm", type=float, default=1.0, help="preferred stroke (clamped to the bounds)"
+    )
+    pl.add_argument("--json", action="store_true")
+    pl.set_defaults(func=_plan)
+
+    jd = sub.add_parser("jamming-diagram", help="Fig. 7 for linear and screw insertion")
+    jd.add_argument("--mu", type=float, required=True)
+    jd.add_argument("--depth-mm", type=float, required=True)
+    jd.add_argument("--r-over-h", type=float, required=True)
+    jd.add_argument("--radius-mm", type=float, default=15.0)
+    jd.add_argument("--out", help="output folder (default runs/jamming_diagram)")
+    jd.add_argument("--runs", nargs="*", help="run folders whose measured points to overlay")
+    jd.add_argument("--json", action="store_true")
+    jd.set_defaults(func=_jamming_diagram)
     return parser
 
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point of `screwbench`; returns the exit code."""
     args = build_parser().parse_args(argv)
+    shown: set[str] = set()
+
+    def show_once(message, *_args, **_kwargs) -> None:  # a sweep validates many similar runs
+        if str(message) not in shown:
+            shown.add(str(message))
+            print(f"screwbench: warning: {message}", file=sys.stderr)
+
+    warnings.showwarning = show_once
     try:
         return args.func(args)
     except ScrewbenchError as exc:

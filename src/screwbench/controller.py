@@ -13,8 +13,10 @@ tying the speed v_a to the admittance step.
 
 The screw strategy replaces Delta theta_z by the Eq. 42 term: +dz_i / h on odd motion steps,
 -dz_i / h on even ones, dz_i the actual insertion increment and h = r / (r/h) the pitch. A motion
-step of the reciprocation lasts `motion_step_m` of insertion depth, so theta_screw =
-motion_step / h and f_screw = v_a / (2 motion_step).
+step of the reciprocation lasts `motion_step_m` of insertion depth and the first one half of
+that, so the peg swings by +-theta_screw about the angle it entered with: theta_screw =
+motion_step / (2 h) and f_screw = v_a / (2 motion_step) = w / (4 theta_screw), the relation of the
+paper's Table 3 (w = v_a / h; e.g. 16.98 deg/s, 3.82 deg -> 1.11 Hz).
 
 Units of K_e: the paper's numbers in mm/N and deg/(N m) per admittance step T_s, applied as
 K_e (F - F_ref) T / T_s every control period T. Stability: in contact the wall pins the tool,
@@ -90,7 +92,9 @@ class ScrewTerm:
     Args:
         r_over_h: screw parameter k = r / h (> 0).
         radius_m: peg radius r.
-        motion_step_m: insertion depth of one motion step (half a reciprocation stroke).
+        motion_step_m: insertion depth of one motion step (half a reciprocation cycle). The
+            first step is half as long, so the rotation swings symmetrically about the entry
+            angle by +-theta_screw = motion_step_m / (2 h).
     """
 
     def __init__(self, r_over_h: float, radius_m: float, motion_step_m: float) -> None:
@@ -101,7 +105,7 @@ class ScrewTerm:
         self.pitch_m = radius_m / r_over_h
         self.motion_step_m = motion_step_m
         self.step_index = 1  # i of Eq. 42, 1-based: odd steps turn +, even steps turn -
-        self.progress_m = 0.0  # insertion done in the current motion step
+        self.progress_m = 0.5 * motion_step_m  # insertion done in the current motion step
 
     @property
     def sign(self) -> float:

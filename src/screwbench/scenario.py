@@ -12,12 +12,14 @@ import dataclasses
 import math
 import types
 import typing
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Literal
 
 import yaml
 
+from screwbench import planner
 from screwbench.cell import CellConfig, ContactConfig
 from screwbench.errors import ConfigError
 from screwbench.robots import ROBOT_NAMES
@@ -45,7 +47,11 @@ class CellSection:
 
 @dataclass(frozen=True)
 class MisalignmentSection:
-    """Pose errors that the controller does not know (mm, deg)."""
+    """Pose errors that the controller does not know (mm, deg).
+
+    `peg_offset_mm` is the peg mounted off-centre in the gripper: the offset d between the peg
+    axis and the tool axis the arm turns it about (Eq. 26-29's axis offset, d = its norm).
+    """
 
     hole_offset_mm: Vec2 = (0.0, 0.0)
     hole_tilt_deg: float = 0.0
@@ -63,7 +69,9 @@ class ControllerSection:
     deg/(N m) (rotations) per admittance step of `admittance_step_ms`; every control period of
     `control_period_ms` applies the fraction period / step of it (docs/controller.md);
     `damping` is B_e in the same units times s; `reference_wrench` is F_ref (N, N m), tool
-    frame.
+    frame. `screw: auto` lets the reciprocation planner (Eq. 28-32, `screwbench.planner`) choose
+    the strategy's r/h and motion step from `resonance_hz` (f_r) and the factors `k_m`, `k_i`,
+    `k_f`; explicit screw parameters that violate Eq. 28-32 load with a warning.
     """
 
     strategy: Literal["linear", "screw"] = "linear"
@@ -75,6 +83,11 @@ class ControllerSection:
     reference_wrench: Vec6 = (0.0, 0.0, -50.0, 0.0, 0.0, 0.0)
     control_period_ms: float = 12.0
     admittance_step_ms: float = 500.0
+    screw: Literal["manual", "auto"] = "manual"
+    resonance_hz: float = 20.0
+    k_m: float = 0.3
+    k_i: float = 0.3
+    k_f: float = 0.7
 
 
 @dataclass(frozen=True)
@@ -285,10 +298,54 @@ def apply_override(tree: dict[str, Any], assignment: str) -> None:
 
 
 def scenario_from_dict(tree: dict[str, Any]) -> Scenario:
-    """Build and validate a scenario from a YAML tree."""
+    """Build and validate a scenario from a YAML tree.
+
+    With `controller.screw: auto` the planner's choice replaces strategy, r/h and motion step;
+    explicit screw parameters are checked against Eq. 28-32 and each violation is issued as a
+    `ScrewConstraintWarning`.
+    """
     scenario = _convert(Scenario, tree, "")
     scenario.validate()
+    c = scenario.controller
+    if c.screw == "auto":
+        result = planner.plan(plan_inputs(scenario, r_over_h=None))
+        if not result.feasible:
+            raise ConfigError("controller.screw", "auto: no feasible stroke: " + result.violated[0])
+        c = dataclasses.replace(
+            c, strategy="screw", r_over_h=result.r_over_h, motion_step_mm=result.motion_step_mm
+        )
+        scenario = dataclasses.replace(scenario, controller=c)
+        scenario.validate()
+    elif c.strategy == "screw":
+        inputs = plan_inputs(scenario, c.r_over_h)
+        for problem in planner.check(inputs, c.r_over_h, c.motion_step_mm * 1e-3):
+            warnings.warn(ScrewConstraintWarning(f"controller: {problem}"), stacklevel=2)
     return scenario
+
+
+class ScrewConstraintWarning(UserWarning):
+    """Explicit screw parameters violate one of Eq. 28-32 (the run still goes ahead)."""
+
+
+def plan_inputs(scenario: Scenario, r_over_h: float | None) -> planner.PlanInputs:
+    """The planner's inputs for a scenario's cell, misalignment and controller."""
+    c, cell, m = scenario.controller, scenario.cell, scenario.misalignment
+    for name in ("k_m", "k_i", "k_f"):
+        if not 0 < getattr(c, name) < 1:
+            raise ConfigError(f"controller.{name}", f"must lie in (0, 1), got {getattr(c, name)}")
+    _positive("controller.resonance_hz", c.resonance_hz)
+    return planner.PlanInputs(
+        clearance_m=(cell.hole_diameter_mm - cell.peg_diameter_mm) * 1e-3,
+        axis_offset_m=math.hypot(*m.peg_offset_mm) * 1e-3,
+        resonance_hz=c.resonance_hz,
+        radius_m=0.5e-3 * cell.peg_diameter_mm,
+        speed_m_s=c.insertion_speed_mm_s * 1e-3,
+        k_m=c.k_m,
+        k_i=c.k_i,
+        k_f=c.k_f,
+        r_over_h=r_over_h,
+        preferred_motion_step_m=c.motion_step_mm * 1e-3,
+    )
 
 
 class ScenarioFileError(ConfigError):
@@ -324,6 +381,11 @@ def load_scenario(path: str | Path, overrides: list[str] | None = None) -> Scena
     try:
         for assignment in overrides or []:
             apply_override(tree, assignment)
-        return scenario_from_dict(tree)
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always", ScrewConstraintWarning)
+            scenario = scenario_from_dict(tree)
     except ConfigError as exc:
         raise ScenarioFileError(path, exc) from None
+    for w in caught:  # re-issued with the file's name
+        warnings.warn(w.category(f"{path}: {w.message}"), stacklevel=2)
+    return scenario

@@ -109,6 +109,10 @@ def run_scenario(scenario: Scenario, progress: Callable[[float], None] | None = 
     jam_rows = max(1, int(round(scenario.run.jam_time_s / period)))
     jam_progress_mm = 1e3 * 0.01 * gains.insertion_speed_m_s * scenario.run.jam_time_s
     fz_ref = gains.reference_wrench[2]
+    # Eq. 42 turns the peg from the moment its tip reaches the hole mouth (the chamfer's top):
+    # the reciprocation swings about the angle the peg enters with.
+    cfg = cell.config
+    screw_start = -cfg.hole_chamfer_m / math.tan(cfg.hole_chamfer_angle_rad)
 
     n_periods = int(max_time / period)
     table = np.zeros((n_periods, len(COLUMNS)))
@@ -151,7 +155,7 @@ def run_scenario(scenario: Scenario, progress: Callable[[float], None] | None = 
                 f"at depth {depth * 1e3:.2f} mm"
             )
             break
-        delta_p = controller.step(wrench, dz_actual)
+        delta_p = controller.step(wrench, dz_actual if depth >= screw_start else 0.0)
         row[14:20] = delta_p * scale
         dq = joint_increment(kin, q_sp, delta_p)
         over = (np.abs(dq) * inv_max_dq).max()
@@ -245,5 +249,28 @@ def summarize(
         "wall_time_s": wall_s,
         "realtime_factor": sim_time / wall_s if wall_s > 0 else None,
         "loop_gain_max": float(gain_eigs.max()),
+        "jamming_point": _jamming_point(scenario, table[window]) if in_window else None,
         "scenario": scenario.to_dict(),
+    }
+
+
+def _jamming_point(scenario: Scenario, rows: np.ndarray) -> dict[str, float]:
+    """The window's wrench as a point of the jamming diagram (Eq. 21-24).
+
+    The applied wrench (minus the environment's) is taken in the plane of the lateral moment:
+    y' along the mean lateral moment, x' = y' x z, so the point is (F_x' / F_z, M_y' / (r F_z))
+    with l = the mean tip depth below the hole mouth (chamfer top) that the quadrangle needs.
+    """
+    applied = -rows[:, 8:14].mean(axis=0)
+    moment = applied[3:5]
+    norm = float(np.hypot(*moment))
+    u = moment / norm if norm > 0 else np.array([0.0, 1.0])
+    x_axis = np.array([u[1], -u[0]])
+    cell = scenario.cell
+    chamfer = cell.hole_chamfer_mm / math.tan(math.radians(cell.hole_chamfer_angle_deg))
+    fz = applied[2]
+    return {
+        "fx_over_fz": float(applied[:2] @ x_axis / fz),
+        "my_over_rfz": float(applied[3:5] @ u / (0.5e-3 * cell.peg_diameter_mm * fz)),
+        "depth_from_mouth_mm": float(rows[:, 1].mean() + chamfer),
     }

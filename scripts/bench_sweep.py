@@ -1,0 +1,50 @@
+"""Sweep throughput: runs per minute on 1 and 2 local workers and on a 2-worker Dask LocalCluster.
+
+Usage: python scripts/bench_sweep.py [--runs N]. The runs are the Table 5 scenario shortened to
+12 mm, over a range of hole tilts (each run is different work, as in a real sweep). Every
+figure is measured in this one process, one after another.
+"""
+
+from __future__ import annotations
+
+import argparse
+import tempfile
+import time
+from pathlib import Path
+
+from screwbench.sweeps import Job, run_jobs
+
+SCENARIO = Path(__file__).resolve().parents[1] / "scenarios" / "table5.yaml"
+
+
+def jobs(n: int) -> list[Job]:
+    base = ("run.depth_mm=12", "run.window_mm=[8,11]")
+    return [
+        Job(f"b{i}", (*base, f"misalignment.hole_tilt_deg={0.15 + 0.01 * i}")) for i in range(n)
+    ]
+
+
+def timed(n: int, **kwargs) -> float:
+    with tempfile.TemporaryDirectory() as tmp:
+        start = time.perf_counter()
+        rows = run_jobs(SCENARIO, jobs(n), Path(tmp), write_runs=False, **kwargs)
+        elapsed = time.perf_counter() - start
+    assert all(r["status"] != "failed" for r in rows)
+    return 60.0 * n / elapsed
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--runs", type=int, default=10)
+    n = parser.parse_args().runs
+    one = timed(n, workers=1)
+    two = timed(n, workers=2)
+    dask = timed(n, dask_local=2)  # includes starting and stopping the cluster
+    print(f"{n} runs (Table 5 at 12 mm):")
+    print(f"  process pool, 1 worker : {one:6.1f} runs/min")
+    print(f"  process pool, 2 workers: {two:6.1f} runs/min  (x{two / one:.2f})")
+    print(f"  Dask LocalCluster, 2   : {dask:6.1f} runs/min  (x{dask / one:.2f})")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,109 @@
+"""Sweeps: process pool vs Dask give the same rows, resume skips finished runs, a crash is a row."""
+
+import json
+import os
+from pathlib import Path
+
+import pytest
+
+from screwbench import sweeps
+from screwbench.cli import main
+
+SCENARIO = Path(__file__).parents[1] / "scenarios" / "clearance_linear.yaml"
+SHORT = ("run.depth_mm=4", "run.window_mm=[2,4]")
+
+
+def _jobs(n=4):
+    return [
+        sweeps.Job(f"j{i}", SHORT + (f"misalignment.hole_tilt_deg={0.1 + 0.05 * i}",))
+        for i in range(n)
+    ]
+
+
+def test_dask_local_cluster_gives_the_process_pool_rows(tmp_path):
+    pool_rows = sweeps.run_jobs(SCENARIO, _jobs(), tmp_path / "pool", workers=2, write_runs=False)
+    dask_rows = sweeps.run_jobs(
+        SCENARIO, _jobs(), tmp_path / "dask", dask_local=2, write_runs=False
+    )
+    assert [r["status"] for r in pool_rows] == ["inserted"] * 4
+    for a, b in zip(pool_rows, dask_rows, strict=True):
+        assert a["summary"] == b["summary"]  # the whole summary.json but the timings, bit for bit
+        assert {k: v for k, v in a.items() if k != "wall_time_s"} == {
+            k: v for k, v in b.items() if k != "wall_time_s"
+        }
+    assert (tmp_path / "dask" / "results.parquet").is_file()
+    import pyarrow.parquet as pq
+
+    assert pq.read_table(tmp_path / "dask" / "results.parquet").num_rows == 4
+
+
+def test_resume_skips_finished_runs_and_retries_failed_ones(tmp_path):
+    jobs = _jobs(3)
+    first = []
+    sweeps.run_jobs(
+        SCENARIO, jobs[:2], tmp_path, workers=2, write_runs=False, progress=first.append
+    )
+    assert sorted(r["name"] for r in first) == ["j0", "j1"]
+    store = sweeps.RowStore(tmp_path)
+    store.put({"name": "j2", "status": "failed", "reason": "interrupted"})
+    again = []
+    rows = sweeps.run_jobs(
+        SCENARIO, jobs, tmp_path, workers=2, write_runs=False, progress=again.append
+    )
+    assert [r["name"] for r in again] == ["j2"]  # only the failed one ran again
+    assert [r["status"] for r in rows] == ["inserted"] * 3
+
+
+def _crash_on_j1(scenario_path, job, runs_dir, rerun=False):
+    if job.name == "j1":
+        os._exit(3)  # the worker process dies, as a segfault in MuJoCo would kill it
+    return {"name": job.name, "status": "inserted"}
+
+
+def test_a_job_that_kills_its_worker_is_a_failed_row(tmp_path, monkeypatch):
+    monkeypatch.setattr(sweeps, "execute", _crash_on_j1)  # workers are forked: they see it
+    rows = sweeps.run_jobs(SCENARIO, _jobs(3), tmp_path, workers=2, write_runs=False)
+    status = {r["name"]: r["status"] for r in rows}
+    assert status == {"j0": "inserted", "j1": "failed", "j2": "inserted"}
+    assert "worker process died" in rows[1]["reason"]
+
+
+def test_a_failing_scenario_is_a_failed_row(tmp_path):
+    rows = sweeps.run_jobs(
+        SCENARIO, [sweeps.Job("bad", ("cell.friction=-1",))], tmp_path, workers=1, write_runs=False
+    )
+    assert rows[0]["status"] == "failed" and "cell.friction" in rows[0]["reason"]
+
+
+def test_random_jobs_are_seeded_and_the_cli_reports_success_rates(tmp_path):
+    sweep_file = tmp_path / "jam.yaml"
+    sweep_file.write_text(
+        f"scenario: {SCENARIO}\n"
+        "samples: 2\nseed: 7\n"
+        "strategies:\n"
+        "  linear: [controller.strategy=linear, run.depth_mm=3, 'run.window_mm=[1,3]']\n"
+        "random:\n  misalignment.hole_tilt_deg: {uniform: [0.1, 0.3]}\n"
+    )
+    spec = sweeps.load_sweep_file(sweep_file)
+    a, b = sweeps.random_jobs(spec), sweeps.random_jobs(spec)
+    assert (
+        a == b
+        and a[0].params["misalignment.hole_tilt_deg"] != a[1].params["misalignment.hole_tilt_deg"]
+    )
+    assert 0.1 <= a[0].params["misalignment.hole_tilt_deg"] <= 0.3
+    assert main(["sweep", str(sweep_file), "--out", str(tmp_path / "out"), "--workers", "2"]) == 0
+    rates = json.loads((tmp_path / "out" / "success_rates.json").read_text())
+    assert sum(b["runs"] for b in rates["bins"]["linear"]) == 2
+    assert (tmp_path / "out" / "success_rate.png").is_file()
+
+
+def test_bad_sweep_file_is_exit_2(tmp_path, capsys):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(
+        f"scenario: {SCENARIO}\nsamples: 2\nrandom:\n  cell.friction: {{beta: [1, 2]}}\n"
+    )
+    assert main(["sweep", str(bad)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "random.cell.friction" in err
+    with pytest.raises(SystemExit):
+        main(["sweep"])
