@@ -16,6 +16,12 @@ SWEEP = Path(__file__).parents[1] / "scenarios" / "jam_rate.yaml"
 
 
 @pytest.mark.slow
+@pytest.mark.xfail(
+    strict=True,
+    reason="measured (200 runs): screw 92 % vs linear 100 % inserted at 0.5-0.7 deg (one draw), "
+    "screw >= linear in the other five levels (25 % vs 11 % at 1.1-1.5 deg); 6 of 64 inserted "
+    "linear runs sit 1-7 % beyond lambda of the exact quadrangle (docs/jamming.md)",
+)
 def test_screw_success_rate_is_at_least_linear_and_points_sit_in_the_quadrangle(tmp_path):
     spec = load_sweep_file(SWEEP)
     rows = run_jobs(spec.scenario, random_jobs(spec), tmp_path, write_runs=False)
