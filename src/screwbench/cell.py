@@ -190,6 +190,11 @@ class CellConfig:
         """Nominal radial clearance (hole radius - peg radius)."""
         return 0.5 * (self.hole_diameter_m - self.peg_diameter_m)
 
+    @property
+    def chamfer_depth_m(self) -> float:
+        """Axial depth of the hole's chamfer: the mouth sits this far above depth 0."""
+        return self.hole_chamfer_m / math.tan(self.hole_chamfer_angle_rad)
+
 
 def _rot(axis: np.ndarray, angle: float) -> np.ndarray:
     """3x3 rotation of `angle` about unit `axis`."""
@@ -333,7 +338,7 @@ def _add_hole(
         )
     c, a = cfg.hole_chamfer_m, cfg.hole_chamfer_angle_rad
     ledge = 50e-6
-    c_depth = c / math.tan(a)
+    c_depth = cfg.chamfer_depth_m
     nc = 8  # the 15 mm spherical nose leads itself in; the chamfer only meets large offsets
     slope = c / math.sin(a)
     for i in range(nc):
@@ -520,7 +525,7 @@ def build_cell(config: CellConfig | None = None) -> Cell:
     T_tool0_tool = np.eye(4)
     T_tool0_tool[2, 3] = cfg.sensor.thickness_m + cfg.peg_length_m
     kin = ArmKinematics(chain, T_tool0_tool)
-    c_depth = cfg.hole_chamfer_m / math.tan(cfg.hole_chamfer_angle_rad)
+    c_depth = cfg.chamfer_depth_m
     T_home = T_world_hole_nominal @ _pose(
         np.eye(3), np.array([0, 0, -(c_depth + cfg.peg_diameter_m / 2 + cfg.approach_height_m)])
     )

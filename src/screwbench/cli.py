@@ -128,6 +128,25 @@ def _compare(args: argparse.Namespace) -> int:
     return 0
 
 
+def _sweep_progress(total: int):
+    """(report(name, status), close()): a bar on a terminal, one line per finished run otherwise."""
+    bar = _progress_bar(total, "sweep") if total else None
+    done = [0]
+
+    def report(name: str, status: str) -> None:
+        done[0] += 1
+        if bar is not None:
+            bar.update(1)
+        else:
+            print(f"  [{done[0]}/{total}] {name}: {status}", flush=True)
+
+    def close() -> None:
+        if bar is not None:
+            bar.close()
+
+    return report, close
+
+
 def _is_sweep_file(path: str) -> bool:
     import yaml
 
@@ -149,16 +168,7 @@ def _random_sweep(args: argparse.Namespace) -> int:
     for job in jobs:  # validate every run before starting any
         load_scenario(spec.scenario, list(job.overrides))
     out = Path(args.out) if args.out else Path("runs") / f"{Path(args.scenario).stem}_sweep"
-    bar = _progress_bar(len(jobs), "sweep")
-    count = [0]
-
-    def progress(row: dict) -> None:
-        count[0] += 1
-        if bar is not None:
-            bar.update(1)
-        else:
-            print(f"  [{count[0]}/{len(jobs)}] {row['name']}: {row['status']}", flush=True)
-
+    progress, close = _sweep_progress(len(jobs))
     rows = run_jobs(
         spec.scenario,
         jobs,
@@ -167,10 +177,9 @@ def _random_sweep(args: argparse.Namespace) -> int:
         scheduler=args.scheduler,
         dask_local=args.dask_local,
         write_runs=False,
-        progress=progress,
+        progress=lambda row: progress(row["name"], row["status"]),
     )
-    if bar is not None:
-        bar.close()
+    close()
     levels = spec.levels or {}
     key = levels.get("key") or (next(iter(spec.random)) if spec.random else None)
     if key is None:
@@ -225,15 +234,7 @@ def _sweep(args: argparse.Namespace) -> int:
     grid = parse_grid(args.param)
     out = Path(args.out) if args.out else Path("runs") / f"{scenario.name}_sweep"
     n_runs = args.repeats * int(np.prod([len(v) for v in grid.values()]))
-    bar = _progress_bar(n_runs, "sweep") if n_runs else None
-    done = []
-
-    def progress(name: str, status: str) -> None:
-        done.append(name)
-        if bar is not None:
-            bar.update(1)
-        else:
-            print(f"  [{len(done)}/{n_runs}] {name}: {status}", flush=True)
+    progress, close = _sweep_progress(n_runs)
 
     rows = sweep(
         Path(args.scenario),
@@ -246,8 +247,7 @@ def _sweep(args: argparse.Namespace) -> int:
         scheduler=args.scheduler,
         dask_local=args.dask_local,
     )
-    if bar is not None:
-        bar.close()
+    close()
     print(format_table(rows))
     per_run = "summary.json, timeseries.csv, fz_vs_depth.png" + (", run.rrd" if args.rerun else "")
     print(f"  table: {out}/comparison.json, {out}/comparison.csv")
@@ -256,39 +256,36 @@ def _sweep(args: argparse.Namespace) -> int:
 
 
 def _plan(args: argparse.Namespace) -> int:
-
     from screwbench.errors import ConfigError
     from screwbench.planner import PlanInputs, plan
 
+    inputs = PlanInputs(
+        clearance_m=args.clearance_mm * 1e-3,
+        axis_offset_m=args.axis_offset_mm * 1e-3,
+        resonance_hz=args.resonance_hz,
+        radius_m=args.radius_mm * 1e-3,
+        speed_m_s=args.speed_mm_s * 1e-3,
+        k_m=args.k_m,
+        k_i=args.k_i,
+        k_f=args.k_f,
+        r_over_h=args.r_over_h,
+        preferred_motion_step_m=args.motion_step_mm * 1e-3,
+    )
+    # PlanInputs is SI: name the flag, and the value as it was typed
     flags = {
-        "clearance_m": "--clearance-mm",
-        "axis_offset_m": "--axis-offset-mm",
-        "radius_m": "--radius-mm",
-        "speed_m_s": "--speed-mm-s",
+        "clearance_m": "clearance_mm",
+        "axis_offset_m": "axis_offset_mm",
+        "radius_m": "radius_mm",
+        "speed_m_s": "speed_mm_s",
     }
     try:
-        result = _planned(PlanInputs, plan, args)
+        result = plan(inputs)
     except ConfigError as exc:
-        flag = flags.get(exc.param, "--" + exc.param.replace("_", "-"))
-        raise ScrewbenchError(f"{flag}: {exc.problem}") from None
+        attr = flags.get(exc.param, exc.param)
+        problem = exc.problem.split(", got")[0]
+        flag = "--" + attr.replace("_", "-")
+        raise ScrewbenchError(f"{flag}: {problem}, got {getattr(args, attr)}") from None
     return _print_plan(result, args.json)
-
-
-def _planned(PlanInputs, plan, args: argparse.Namespace):
-    return plan(
-        PlanInputs(
-            clearance_m=args.clearance_mm * 1e-3,
-            axis_offset_m=args.axis_offset_mm * 1e-3,
-            resonance_hz=args.resonance_hz,
-            radius_m=args.radius_mm * 1e-3,
-            speed_m_s=args.speed_mm_s * 1e-3,
-            k_m=args.k_m,
-            k_i=args.k_i,
-            k_f=args.k_f,
-            r_over_h=args.r_over_h,
-            preferred_motion_step_m=args.motion_step_mm * 1e-3,
-        )
-    )
 
 
 def _print_plan(result, as_json: bool) -> int:

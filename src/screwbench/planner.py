@@ -45,9 +45,9 @@ class PlanInputs:
         """Raise `ConfigError` for inputs the constraints are not defined for."""
         for name in ("clearance_m", "resonance_hz", "radius_m", "speed_m_s"):
             if not getattr(self, name) > 0:
-                raise ConfigError(name, "must be > 0")
+                raise ConfigError(name, f"must be > 0, got {getattr(self, name)}")
         if self.axis_offset_m < 0:
-            raise ConfigError("axis_offset_m", "must be >= 0")
+            raise ConfigError("axis_offset_m", f"must be >= 0, got {self.axis_offset_m}")
         for name in ("k_m", "k_i", "k_f"):
             if not 0 < getattr(self, name) < 1:
                 raise ConfigError(name, f"must lie in (0, 1), got {getattr(self, name)}")

@@ -330,11 +330,7 @@ class ScrewConstraintWarning(UserWarning):
 def plan_inputs(scenario: Scenario, r_over_h: float | None) -> planner.PlanInputs:
     """The planner's inputs for a scenario's cell, misalignment and controller."""
     c, cell, m = scenario.controller, scenario.cell, scenario.misalignment
-    for name in ("k_m", "k_i", "k_f"):
-        if not 0 < getattr(c, name) < 1:
-            raise ConfigError(f"controller.{name}", f"must lie in (0, 1), got {getattr(c, name)}")
-    _positive("controller.resonance_hz", c.resonance_hz)
-    return planner.PlanInputs(
+    inputs = planner.PlanInputs(
         clearance_m=(cell.hole_diameter_mm - cell.peg_diameter_mm) * 1e-3,
         axis_offset_m=math.hypot(*m.peg_offset_mm) * 1e-3,
         resonance_hz=c.resonance_hz,
@@ -346,6 +342,11 @@ def plan_inputs(scenario: Scenario, r_over_h: float | None) -> planner.PlanInput
         r_over_h=r_over_h,
         preferred_motion_step_m=c.motion_step_mm * 1e-3,
     )
+    try:
+        inputs.validate()
+    except ConfigError as exc:  # the only inputs a validated scenario can get wrong
+        raise ConfigError(f"controller.{exc.param}", exc.problem) from None
+    return inputs
 
 
 class ScenarioFileError(ConfigError):

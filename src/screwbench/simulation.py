@@ -111,8 +111,7 @@ def run_scenario(scenario: Scenario, progress: Callable[[float], None] | None = 
     fz_ref = gains.reference_wrench[2]
     # Eq. 42 turns the peg from the moment its tip reaches the hole mouth (the chamfer's top):
     # the reciprocation swings about the angle the peg enters with.
-    cfg = cell.config
-    screw_start = -cfg.hole_chamfer_m / math.tan(cfg.hole_chamfer_angle_rad)
+    screw_start = -cell.config.chamfer_depth_m
 
     n_periods = int(max_time / period)
     table = np.zeros((n_periods, len(COLUMNS)))
@@ -266,11 +265,10 @@ def _jamming_point(scenario: Scenario, rows: np.ndarray) -> dict[str, float]:
     norm = float(np.hypot(*moment))
     u = moment / norm if norm > 0 else np.array([0.0, 1.0])
     x_axis = np.array([u[1], -u[0]])
-    cell = scenario.cell
-    chamfer = cell.hole_chamfer_mm / math.tan(math.radians(cell.hole_chamfer_angle_deg))
+    cfg = scenario.cell_config()
     fz = applied[2]
     return {
         "fx_over_fz": float(applied[:2] @ x_axis / fz),
-        "my_over_rfz": float(applied[3:5] @ u / (0.5e-3 * cell.peg_diameter_mm * fz)),
-        "depth_from_mouth_mm": float(rows[:, 1].mean() + chamfer),
+        "my_over_rfz": float(applied[3:5] @ u / (0.5 * cfg.peg_diameter_m * fz)),
+        "depth_from_mouth_mm": float(rows[:, 1].mean() + 1e3 * cfg.chamfer_depth_m),
     }
