@@ -1,5 +1,6 @@
 # The paper's Section V.C clearance-fit experiment (Table 5), linear insertion.
 # Sweep it over r/h with:  screwbench sweep scenarios/table5.yaml --param controller.r_over_h=0,0.6,1,1.5,2
+# and the paper's 10 repeats (seeded sensor noise and fixturing scatter) with --repeats 10.
 name: table5
 robot: irb1200_5_09
 cell:
@@ -14,6 +15,12 @@ misalignment:
   # turns it into line (docs/controller.md, "operating point").
   hole_tilt_deg: 0.175
   hole_tilt_azimuth_deg: 0
+  # Run-to-run fixturing scatter drawn from run.seed (the paper's 10 repeats): --repeats N.
+  random_tilt_deg: 0.01
+  random_offset_mm: 0.005
+sensor:
+  force_noise_n: 0.05          # white noise on each force axis, seeded by run.seed
+  torque_noise_nm: 0.002
 controller:
   strategy: linear
   r_over_h: 1.0

@@ -79,6 +79,9 @@ def test_run_writes_the_outputs_and_compare_reads_them(tmp_path):
         (["run", "{scenario}", "--set", "cell.peg_diametre_mm=30"], "unknown key"),
         (["compare", "nowhere"], "not a run folder"),
         (["sweep", "{scenario}", "--param", "controller.r_over_h"], "--param"),
+        (["run", "{scenario}", "--set", "interference.shore_a=95"], "interference.shore_a"),
+        (["run", "{scenario}", "--set", "experiment=bending"], "experiment"),
+        (["run", "{scenario}", "--set", "misalignment.random_tilt_deg=-1"], "random_tilt_deg"),
     ],
 )
 def test_bad_input_is_exit_2_one_line_no_output(tmp_path, args, needle):
@@ -133,3 +136,49 @@ def test_sweep_runs_the_grid_and_writes_the_comparison(tmp_path):
     assert len(names) == 2
     assert (tmp_path / "sw" / "comparison.csv").read_text().startswith("strategy,")
     assert "fz_overlay.png" in ok.stdout and "comparison.csv" in ok.stdout
+
+
+def test_point_contact_and_interference_runs_print_their_measurements(tmp_path):
+    pc = _cli(
+        "run",
+        str(ROOT / "scenarios" / "point_contact.yaml"),
+        "--out",
+        str(tmp_path / "pc"),
+        "--no-rerun",
+        cwd=tmp_path,
+    )
+    assert pc.returncode == 0, pc.stderr
+    assert "mu_a = " in pc.stdout and "k' = " in pc.stdout
+    assert {p.name for p in (tmp_path / "pc").iterdir()} == {
+        "summary.json",
+        "timeseries.csv",
+        "wrench_vs_time.png",
+    }
+    summary = json.loads((tmp_path / "pc" / "summary.json").read_text())
+    assert {"mu_a", "mu_t", "k_measured"} <= set(summary)
+    fit = _cli(
+        "run",
+        str(ROOT / "scenarios" / "interference_taper.yaml"),
+        "--out",
+        str(tmp_path / "fit"),
+        "--set",
+        "run.depth_mm=10",
+        "--set",
+        "run.window_mm=[8,10]",
+        "--no-rerun",
+        cwd=tmp_path,
+    )
+    assert fit.returncode == 0, fit.stderr
+    summary = json.loads((tmp_path / "fit" / "summary.json").read_text())
+    assert {"fa_n", "mt_nm", "h_w_mm", "fa_theory_n", "mt_theory_nm"} <= set(summary)
+    assert summary["fa_n"] > 0 and summary["mt_nm"] > 0
+
+
+def test_compare_refuses_runs_of_different_experiments(tmp_path):
+    for name, kind in (("a", "clearance"), ("b", "point_contact")):
+        (tmp_path / name).mkdir()
+        (tmp_path / name / "summary.json").write_text(
+            json.dumps({"scenario": {"experiment": kind}, "status": "inserted"})
+        )
+    result = _cli("compare", str(tmp_path / "a"), str(tmp_path / "b"), cwd=tmp_path)
+    assert result.returncode == 2 and "different experiments" in result.stderr

@@ -66,3 +66,15 @@ def test_lateral_forces_of_screw_runs_stay_near_linear(study):
         # runs is 1.6-2.0x linear; |F_y| stays within 5 %. At 0.5 and 1 mm/s both are within 14 %.
         pytest.xfail(f"screw/linear lateral force ratios outside 20 %: {off}")
     assert not off, off
+
+
+def test_ten_seeded_repeats_reproduce_table5(tmp_path):
+    """Table 5 as the paper measured it: 10 repeats per r/h (seeded sensor noise and fixturing
+    scatter), mean R_Fz within 3 pp of Eq. 9, the spread reported."""
+    from screwbench.analysis import sweep
+
+    rows = sweep(SCENARIO, {"controller.r_over_h": [0, *R_OVER_H]}, tmp_path, repeats=10, workers=2)
+    assert all(r["runs"] == 10 and r["statuses"] == ["inserted"] for r in rows)
+    for r in rows[1:]:
+        assert abs(r["diff_pp"]) <= 3.0, r
+        assert r["ratio_std_pct"] is not None and r["ratio_std_pct"] < 3.0

@@ -57,12 +57,65 @@ def theory_ratio(r_over_h: float) -> float:
     return 1.0 / math.sqrt(1.0 + r_over_h**2)
 
 
+def experiment_of(runs: list[RunRecord]) -> str:
+    """The one experiment the runs share ("clearance", "interference" or "point_contact")."""
+    kinds = {r.summary["scenario"].get("experiment", "clearance") for r in runs}
+    if len(kinds) != 1:
+        raise ConfigError("compare", f"runs of different experiments: {sorted(kinds)}")
+    return kinds.pop()
+
+
+# Per-experiment comparison columns: (row key, summary key) averaged over repeats.
+EXPERIMENT_COLUMNS = {
+    "point_contact": ["k_measured", "mu_a", "mu_a_theory", "mu_t", "mu_t_theory", "normal_n"],
+    "interference": [
+        "fa_n",
+        "fa_theory_n",
+        "mt_nm",
+        "mt_theory_nm",
+        "h_w_mm",
+        "h_w_theory_mm",
+    ],
+}
+
+
+def _experiment_rows(runs: list[RunRecord], kind: str) -> list[dict[str, Any]]:
+    """Point-contact or interference runs grouped by (strategy, r/h): their summary numbers,
+    k'/k (point contact) or R_h = h'_W / h_W (interference) in %."""
+    groups: dict[float, list[RunRecord]] = {}
+    for run in runs:
+        groups.setdefault(run.r_over_h, []).append(run)
+    rows = []
+    for k, members in sorted(groups.items()):
+        row: dict[str, Any] = {
+            "strategy": "linear" if k == 0 else "screw",
+            "r_over_h": k,
+            "runs": len(members),
+            "statuses": sorted({m.summary["status"] for m in members}),
+        }
+        for key in EXPERIMENT_COLUMNS[kind]:
+            row[key] = _mean(m.summary.get(key) for m in members)
+        if kind == "point_contact":
+            row["k_ratio_pct"] = 100 * row["k_measured"] / k if k and row["k_measured"] else None
+        elif row["h_w_theory_mm"]:
+            row["rh_pct"] = 100 * row["h_w_mm"] / row["h_w_theory_mm"]
+        else:
+            row["rh_pct"] = None
+        rows.append(row)
+    return rows
+
+
 def comparison_rows(runs: list[RunRecord]) -> list[dict[str, Any]]:
     """One row per (strategy, r/h, speed): mean F_z, R'_Fz, theory, difference, paper.
+
+    Point-contact and interference runs get their own columns (`_experiment_rows`).
 
     The linear baseline of a row is the mean F_z of the linear runs at the same speed.
     Repeats (runs that differ only in seed) are averaged; their spread is reported.
     """
+    kind = experiment_of(runs)
+    if kind != "clearance":
+        return _experiment_rows(runs, kind)
     groups: dict[tuple[float, float], list[RunRecord]] = {}
     for run in runs:
         groups.setdefault((run.speed, run.r_over_h), []).append(run)
@@ -109,9 +162,24 @@ def _mean(values) -> float | None:
 
 def format_table(rows: list[dict[str, Any]]) -> str:
     """The comparison as a fixed-width text table."""
+    if rows and "mean_fz_window_n" not in rows[0]:
+        keys = ["strategy", "r_over_h", "runs"] + [
+            k for k in rows[0] if k not in ("strategy", "r_over_h", "runs", "statuses")
+        ]
+        width = {k: max(len(k), 9) for k in keys}
+        lines = [" ".join(f"{k:>{width[k]}}" for k in keys)]
+        lines.append("-" * len(lines[0]))
+        for r in rows:
+            cells = []
+            for k in keys:
+                v = r[k]
+                text = "-" if v is None else (f"{v:.4g}" if isinstance(v, float) else str(v))
+                cells.append(f"{text:>{width[k]}}")
+            lines.append(" ".join(cells))
+        return "\n".join(lines)
     head = (
         f"{'strategy':<8} {'r/h':>5} {'v_a':>5} {'runs':>4} {'mean Fz (N)':>12} "
-        f"{'R_Fz sim %':>11} {'theory %':>9} {'diff pp':>8} {'paper %':>8}"
+        f"{'R_Fz sim %':>11} {'std':>5} {'theory %':>9} {'diff pp':>8} {'paper %':>8}"
     )
     lines = [head, "-" * len(head)]
     for r in rows:
@@ -122,7 +190,8 @@ def format_table(rows: list[dict[str, Any]]) -> str:
         lines.append(
             f"{r['strategy']:<8} {r['r_over_h']:>5g} {r['insertion_speed_mm_s']:>5g} "
             f"{r['runs']:>4} {fmt(r['mean_fz_window_n'], '12.3f')} "
-            f"{fmt(r['ratio_pct'], '11.1f')} {r['theory_pct']:>9.1f} "
+            f"{fmt(r['ratio_pct'], '11.1f')} {fmt(r.get('ratio_std_pct'), '5.1f')} "
+            f"{r['theory_pct']:>9.1f} "
             f"{fmt(r['diff_pp'], '8.1f')} {fmt(r['paper_pct'], '8.1f')}"
         )
     return "\n".join(lines)
@@ -140,6 +209,8 @@ def write_comparison(runs: list[RunRecord], out_dir: Path) -> list[dict[str, Any
         writer.writeheader()
         for r in rows:
             writer.writerow({k: (";".join(v) if isinstance(v, list) else v) for k, v in r.items()})
+    if experiment_of(runs) == "point_contact":  # slides, not insertions: no F_z-depth overlay
+        return rows
     curves = []
     for run in runs:
         table = np.loadtxt(run.path / "timeseries.csv", delimiter=",", skiprows=1, ndmin=2)

@@ -25,14 +25,16 @@ from typing import Literal
 import mujoco
 import numpy as np
 
-from screwbench import arm_builder
+from screwbench import arm_builder, fixtures
 from screwbench.errors import ConfigError
+from screwbench.fixtures import ElasticBore
 from screwbench.kinematics import ArmKinematics
 from screwbench.robots import RobotProfile, get_robot
 from screwbench.sensor import SensorConfig, WrenchReader
 from screwbench.urdf_chain import SerialChain, load_chain
 
 ConeType = Literal["elliptic", "pyramidal"]
+Fixture = Literal["bore", "plane"]
 
 PEG_BIT = 4  # collision bit of the peg against the plate geoms (top plate, floor)
 
@@ -120,6 +122,14 @@ class CellConfig:
         sensor: the F/T sensor.
         contact: the peg/hole contact model.
         gravity: whether gravity acts (m/s^2 along world -z).
+        fixture: "bore" (a hole) or "plane" (the point-contact bench of Fig. 12).
+        elastic: if given, the bore is an interference fit with this elastic interface
+            (`screwbench.fixtures`); the peg may then be wider than the hole.
+        peg_taper: (top diameter, taper length) in m: the peg is a cone from
+            `peg_diameter_m` at its tip to the top diameter over the taper length, then a
+            cylinder up to the sensor (the paper's 29-34 mm rubber peg); None: a capsule.
+        plane_tilt_rad: beta0 of the plane fixture (angle between plane and peg axis).
+        plane_contact_depth_m: where along the nominal axis the plane meets the peg's edge.
     """
 
     robot: str = "irb1200_5_09"
@@ -144,6 +154,11 @@ class CellConfig:
     sensor: SensorConfig = field(default_factory=SensorConfig)
     contact: ContactConfig = field(default_factory=ContactConfig)
     gravity: bool = True
+    fixture: Fixture = "bore"
+    elastic: ElasticBore | None = None
+    peg_taper: tuple[float, float] | None = None
+    plane_tilt_rad: float = math.radians(0.5)
+    plane_contact_depth_m: float = 0.005
 
     def validate(self, prefix: str = "cell") -> None:
         """Raise `ConfigError` naming the first invalid field."""
@@ -159,7 +174,24 @@ class CellConfig:
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and value > 0 and math.isfinite(value)):
                 raise ConfigError(f"{prefix}.{name}", f"must be a positive number, got {value}")
-        if not self.hole_diameter_m > self.peg_diameter_m:
+        if self.fixture not in ("bore", "plane"):
+            raise ConfigError(f"{prefix}.fixture", f"must be bore or plane, got {self.fixture!r}")
+        if self.elastic is not None:
+            self.elastic.validate(f"{prefix}.elastic")
+        if self.peg_taper is not None:
+            top, length = self.peg_taper
+            if not (top > self.peg_diameter_m and 0 < length < self.peg_length_m):
+                raise ConfigError(
+                    f"{prefix}.peg_taper",
+                    "needs a top diameter above the tip diameter and a length inside the peg",
+                )
+        if not 0 <= self.plane_tilt_rad < math.radians(10):
+            raise ConfigError(f"{prefix}.plane_tilt_rad", "must lie in [0, 10) deg")
+        if (
+            self.fixture == "bore"
+            and self.elastic is None
+            and not self.hole_diameter_m > self.peg_diameter_m
+        ):
             raise ConfigError(
                 f"{prefix}.hole_diameter_m",
                 f"{self.hole_diameter_m * 1e3:.3f} mm is not larger than the peg "
@@ -189,6 +221,12 @@ class CellConfig:
     def radial_clearance_m(self) -> float:
         """Nominal radial clearance (hole radius - peg radius)."""
         return 0.5 * (self.hole_diameter_m - self.peg_diameter_m)
+
+    @property
+    def nose_length_m(self) -> float:
+        """How far the peg reaches beyond the tool frame: the capsule's hemispherical nose (a
+        taper ends flat at the tool frame)."""
+        return 0.0 if self.peg_taper is not None else 0.5 * self.peg_diameter_m
 
     @property
     def chamfer_depth_m(self) -> float:
@@ -257,7 +295,7 @@ class Cell:
         hole_body = m.body("hole").id
         self.hole_geom_ids = np.flatnonzero(m.geom_bodyid == hole_body)
         self.wall_geom_ids = np.array(
-            [m.geom(f"wall_{i}").id for i in range(self.config.hole_facets)]
+            [g for g in self.hole_geom_ids if m.geom(g).name.startswith("wall_")], dtype=int
         )
         self.qpos_adr = np.array([m.joint(n).qposadr[0] for n in self.joint_names])
         self.dof_adr = np.array([m.joint(n).dofadr[0] for n in self.joint_names])
@@ -316,68 +354,24 @@ class Cell:
         return self.T_world_hole_nominal @ _pose(np.eye(3), np.r_[lateral_m, depth_m])
 
 
-def _add_hole(
-    body: mujoco.MjsBody, cfg: CellConfig, part: mujoco.MjsDefault, plate: mujoco.MjsDefault
-) -> None:
-    """Wall, chamfer, top plate and floor boxes of the hole, in the hole frame."""
-    R = 0.5 * cfg.hole_diameter_m
-    n = cfg.hole_facets
-    wall_t = 0.008  # radial thickness of the wall boxes
-    overlap = 1e-5
-    depth = cfg.hole_depth_m
-    for i in range(n):
-        th = 2 * math.pi * i / n
-        radial = np.array([math.cos(th), math.sin(th), 0.0])
-        body.add_geom(
-            name=f"wall_{i}",
-            default=part,
-            type=mujoco.mjtGeom.mjGEOM_BOX,
-            size=[wall_t / 2, R * math.tan(math.pi / n) + overlap, depth / 2],
-            pos=(R + wall_t / 2) * radial + [0, 0, depth / 2],
-            quat=[math.cos(th / 2), 0, 0, math.sin(th / 2)],
-        )
-    c, a = cfg.hole_chamfer_m, cfg.hole_chamfer_angle_rad
-    ledge = 50e-6
-    c_depth = cfg.chamfer_depth_m
-    nc = 8  # the 15 mm spherical nose leads itself in; the chamfer only meets large offsets
-    slope = c / math.sin(a)
-    for i in range(nc):
-        th = 2 * math.pi * i / nc
-        radial = np.array([math.cos(th), math.sin(th), 0.0])
-        tangent = np.array([-math.sin(th), math.cos(th), 0.0])
-        normal = math.cos(a) * radial + math.sin(a) * np.array([0, 0, 1.0])  # into material
-        along = math.sin(a) * radial - math.cos(a) * np.array([0, 0, 1.0])  # up the chamfer
-        # The chamfer face starts `ledge` outside the bore: a box corner at the bore edge would
-        # reach into a peg that presses the wall (its 45 deg face then pushes the peg up).
-        centre_face = (R + ledge + c / 2) * radial - np.array([0, 0, c_depth / 2])
-        Rm = np.column_stack([normal, tangent, -along])  # right-handed: x cross y = z
-        body.add_geom(
-            name=f"chamfer_{i}",
-            default=part,
-            type=mujoco.mjtGeom.mjGEOM_BOX,
-            size=[wall_t / 2, (R + ledge + c) * math.tan(math.pi / nc) + overlap, slope / 2],
-            pos=centre_face + (wall_t / 2) * normal,
-            quat=arm_builder.mat_to_quat(Rm),
-        )
-    top_r, top_w, top_t = R + ledge + c, 0.03, 0.01
-    for i in range(8):
-        th = 2 * math.pi * i / 8
-        radial = np.array([math.cos(th), math.sin(th), 0.0])
-        body.add_geom(
-            name=f"top_{i}",
-            default=plate,
-            type=mujoco.mjtGeom.mjGEOM_BOX,
-            size=[top_w / 2, (top_r + top_w) * math.tan(math.pi / 8), top_t / 2],
-            pos=(top_r + top_w / 2) * radial + [0, 0, -c_depth + top_t / 2],
-            quat=[math.cos(th / 2), 0, 0, math.sin(th / 2)],
-        )
-    body.add_geom(
-        name="floor",
-        default=plate,
-        type=mujoco.mjtGeom.mjGEOM_BOX,
-        size=[R + wall_t, R + wall_t, 0.005],
-        pos=[0, 0, depth + 0.005],
+def _taper_vertices(cfg: CellConfig, T_err: np.ndarray, facets: int = 128) -> np.ndarray:
+    """Vertices (peg body frame) of the tapered peg: tip ring, taper top ring, top ring.
+
+    128 facets keep the radius within r (1 - cos(pi / 128)) = 4.6 um of the cone (0.3 % of a
+    0.5 mm interference) however the peg turns.
+    """
+    assert cfg.peg_taper is not None
+    top_d, length = cfg.peg_taper
+    rings = [
+        (cfg.peg_length_m, 0.5 * cfg.peg_diameter_m),
+        (cfg.peg_length_m - length, 0.5 * top_d),
+        (0.0, 0.5 * top_d),
+    ]
+    a = 2.0 * math.pi * np.arange(facets) / facets
+    local = np.vstack(
+        [np.column_stack([r * np.cos(a), r * np.sin(a), np.full(facets, z)]) for z, r in rings]
     )
+    return local @ T_err[:3, :3].T + T_err[:3, 3]
 
 
 def build_cell(config: CellConfig | None = None) -> Cell:
@@ -460,16 +454,28 @@ def build_cell(config: CellConfig | None = None) -> Cell:
     T_err = _error_transform(cfg.peg_offset_m, cfg.peg_tilt_rad, cfg.peg_tilt_azimuth_rad)
     top = T_err[:3, 3]
     tip = top + cfg.peg_length_m * T_err[:3, 2]
-    peg.add_geom(
-        name="peg",
-        default=part,
-        type=mujoco.mjtGeom.mjGEOM_CAPSULE,
-        size=[cfg.peg_diameter_m / 2 - cfg.contact.margin_m, 0, 0],
-        fromto=[*top, *tip],
-        density=cfg.peg_density_kg_m3,
-        contype=PEG_BIT,
-        rgba=[0.6, 0.65, 0.75, 1],
-    )
+    if cfg.peg_taper is None:
+        peg.add_geom(
+            name="peg",
+            default=part,
+            type=mujoco.mjtGeom.mjGEOM_CAPSULE,
+            size=[cfg.peg_diameter_m / 2 - cfg.contact.margin_m, 0, 0],
+            fromto=[*top, *tip],
+            density=cfg.peg_density_kg_m3,
+            contype=PEG_BIT,
+            rgba=[0.6, 0.65, 0.75, 1],
+        )
+    else:
+        spec.add_mesh(name="peg_taper", uservert=_taper_vertices(cfg, T_err).ravel().tolist())
+        peg.add_geom(
+            name="peg",
+            default=part,
+            type=mujoco.mjtGeom.mjGEOM_MESH,
+            meshname="peg_taper",
+            density=cfg.peg_density_kg_m3,
+            contype=PEG_BIT,
+            rgba=[0.3, 0.3, 0.32, 1],
+        )
     peg.add_site(
         name="peg_tip",
         pos=tip,
@@ -493,20 +499,24 @@ def build_cell(config: CellConfig | None = None) -> Cell:
     hole = spec.worldbody.add_body(
         name="hole", pos=T_world_hole[:3, 3], quat=arm_builder.mat_to_quat(T_world_hole[:3, :3])
     )
-    _add_hole(hole, cfg, part, plate)
+    if cfg.fixture == "plane":
+        partners = fixtures.add_plane(hole, cfg, part)
+    elif cfg.elastic is not None:
+        partners = fixtures.add_elastic_bore(hole, cfg, part, plate)
+    else:
+        partners = fixtures.add_rigid_bore(hole, cfg, part, plate)
     contact = cfg.contact
-    for geom in hole.geoms:
-        if geom.classname.name != "part":
-            continue
+    solimp = list(cfg.elastic.solimp if cfg.elastic is not None else contact.solimp)
+    for name in partners:
         spec.add_pair(
-            name=f"peg-{geom.name}",
+            name=f"peg-{name}",
             geomname1="peg",
-            geomname2=geom.name,
+            geomname2=name,
             condim=3,
             friction=[cfg.friction, cfg.friction, 0.0, 0.0, 0.0],
             solref=[contact.timeconst_s or 2 * cfg.timestep_s, contact.dampratio],
             solreffriction=[contact.friction_timeconst_s, 1.0],
-            solimp=list(contact.solimp),
+            solimp=solimp,
             margin=contact.margin_m,
         )
     table_top = profile.work_point_m[2] - cfg.hole_depth_m - 0.01
@@ -520,14 +530,14 @@ def build_cell(config: CellConfig | None = None) -> Cell:
         rgba=[0.35, 0.3, 0.25, 1],
     )
 
-    # Pinocchio model with the nominal tool frame; home = the nose (a hemisphere of the peg
-    # radius below the tool frame) `approach_height_m` above the chamfer top, on the axis.
+    # Pinocchio model with the nominal tool frame; home = the nose (for a capsule a hemisphere
+    # of the peg radius below the tool frame) `approach_height_m` above the chamfer top.
     T_tool0_tool = np.eye(4)
     T_tool0_tool[2, 3] = cfg.sensor.thickness_m + cfg.peg_length_m
     kin = ArmKinematics(chain, T_tool0_tool)
     c_depth = cfg.chamfer_depth_m
     T_home = T_world_hole_nominal @ _pose(
-        np.eye(3), np.array([0, 0, -(c_depth + cfg.peg_diameter_m / 2 + cfg.approach_height_m)])
+        np.eye(3), np.array([0, 0, -(c_depth + cfg.nose_length_m + cfg.approach_height_m)])
     )
     q_home = kin.solve_ik(T_home, np.array(profile.ik_seed_rad))
     # The last joint turns the peg (Eq. 42): take its equivalent in [-pi, pi) so a continuous
@@ -539,17 +549,19 @@ def build_cell(config: CellConfig | None = None) -> Cell:
         raise RobotModelError(
             f"robot: home pose above the hole is outside {profile.name}'s joint limits"
         )
-    key = spec.add_key(name="home", qpos=q_home, ctrl=q_home)
+    # The arm's joints come first; the elastic bore's patch joints (if any) rest at 0.
+    extra = len(spec.joints) - len(q_home)
+    key = spec.add_key(name="home", qpos=np.r_[q_home, np.zeros(extra)], ctrl=q_home)
 
     # Servo gains from the joint inertia at home (armature included).
     model = spec.compile()
     data = mujoco.MjData(model)
-    data.qpos[:] = q_home
+    data.qpos[: len(q_home)] = q_home
     mujoco.mj_forward(model, data)
     M = np.zeros((model.nv, model.nv))
     mujoco.mj_fullM(model, data, M)
     kp, kv = arm_builder.servo_gains(
-        np.diag(M).copy(), profile.servo_hz, profile.servo_damping_ratio
+        np.diag(M)[: len(q_home)].copy(), profile.servo_hz, profile.servo_damping_ratio
     )
     arm_builder.set_servo_gains(spec, arm.actuator_names, kp, kv, cfg.setpoint_filter_s)
     if cfg.setpoint_filter_s is not None:

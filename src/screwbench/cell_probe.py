@@ -27,6 +27,8 @@ def place_tool(cell: Cell, data: mujoco.MjData, T_world_tool: np.ndarray) -> np.
     data.qpos[cell.qpos_adr] = q
     data.qvel[:] = 0
     data.ctrl[cell.actuator_ids] = q
+    if cell.model.na:  # the set-point filter's state starts there too
+        data.act[:] = q
     mujoco.mj_forward(cell.model, data)
     return q
 

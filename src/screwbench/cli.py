@@ -104,17 +104,39 @@ def _run(args: argparse.Namespace) -> int:
         bar.close()
     write_run(result, out, rerun=not args.no_rerun)
     s = result.summary
-    fz = s["mean_fz_window_n"]
-    print(
-        f"{scenario.name}: {s['status']} ({s['reason']}); depth {s['depth_reached_mm']:.2f} mm, "
-        f"mean F_z in {scenario.run.window_mm[0]:g}-{scenario.run.window_mm[1]:g} mm = "
-        f"{'-' if fz is None else f'{fz:.3f} N'}, {s['realtime_factor']:.1f}x realtime"
-    )
+    print(f"{scenario.name}: {s['status']} ({s['reason']}); " + _run_line(scenario, s))
     print(
         f"  outputs in {out}/: summary.json, timeseries.csv, fz_vs_depth.png"
         + ("" if args.no_rerun else ", run.rrd")
     )
     return 1 if s["status"] == "aborted" else 0
+
+
+def _run_line(scenario, s: dict) -> str:
+    """The numbers a run prints, per experiment."""
+
+    def num(key: str, fmt: str) -> str:
+        return "-" if s.get(key) is None else format(s[key], fmt)
+
+    rt = f"{s['realtime_factor']:.1f}x realtime"
+    if scenario.experiment == "point_contact":
+        return (
+            f"mu_a = {num('mu_a', '.4f')} (Eq. 12: {s['mu_a_theory']:.4f}), mu_t = "
+            f"{num('mu_t', '.4f')} ({s['mu_t_theory']:.4f}), k' = {num('k_measured', '.3f')} "
+            f"(k = {s['k']:g}), N = {num('normal_n', '.1f')} N, {rt}"
+        )
+    if scenario.experiment == "interference":
+        return (
+            f"depth {s['depth_reached_mm']:.2f} mm, f_a = {num('fa_n', '.2f')} N "
+            f"(Eq. 35: {num('fa_theory_n', '.2f')}), M_t = {num('mt_nm', '.3f')} N m "
+            f"(Eq. 36: {num('mt_theory_nm', '.3f')}), h'_W = {num('h_w_mm', '.2f')} mm "
+            f"(h_W = {num('h_w_theory_mm', '.2f')}), {rt}"
+        )
+    lo, hi = scenario.run.window_mm
+    return (
+        f"depth {s['depth_reached_mm']:.2f} mm, mean F_z in {lo:g}-{hi:g} mm = "
+        f"{num('mean_fz_window_n', '.3f')} N, {rt}"
+    )
 
 
 def _compare(args: argparse.Namespace) -> int:
@@ -249,9 +271,12 @@ def _sweep(args: argparse.Namespace) -> int:
     )
     close()
     print(format_table(rows))
-    per_run = "summary.json, timeseries.csv, fz_vs_depth.png" + (", run.rrd" if args.rerun else "")
+    point = "k_measured" in rows[0]
+    plot = "wrench_vs_time.png" if point else "fz_vs_depth.png"
+    per_run = f"summary.json, timeseries.csv, {plot}" + (", run.rrd" if args.rerun else "")
     print(f"  table: {out}/comparison.json, {out}/comparison.csv")
-    print(f"  F_z overlay: {out}/fz_overlay.png; per run in {out}/runs/<run>/: {per_run}")
+    overlay = "" if point else f"F_z overlay: {out}/fz_overlay.png; "
+    print(f"  {overlay}per run in {out}/runs/<run>/: {per_run}")
     return 0
 
 
@@ -346,6 +371,24 @@ def _jamming_diagram(args: argparse.Namespace) -> int:
     return 0
 
 
+def _report(args: argparse.Namespace) -> int:
+    from screwbench.report import build_report
+
+    out = Path(args.out) if args.out else Path("runs") / "report"
+    done = [0]
+
+    def progress(name: str) -> None:
+        done[0] += 1
+        if sys.stderr.isatty():
+            print(f"\r  {done[0]} runs: {name[:60]:<60}", end="", file=sys.stderr, flush=True)
+
+    path = build_report(out, quick=args.quick, workers=args.workers, progress=progress)
+    if sys.stderr.isatty():
+        print(file=sys.stderr)
+    print(f"report: {path} and {out / 'report.md'} (figures in {out / 'figures'})")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     from screwbench.robots import ROBOT_NAMES
 
@@ -425,6 +468,12 @@ def build_parser() -> argparse.ArgumentParser:
     jd.add_argument("--runs", nargs="*", help="run folders whose measured points to overlay")
     jd.add_argument("--json", action="store_true")
     jd.set_defaults(func=_jamming_diagram)
+
+    rp = sub.add_parser("report", help="reproduce the paper's Section V and write a report")
+    rp.add_argument("--quick", action="store_true", help="fewer repeats (under 3 min on 2 cores)")
+    rp.add_argument("--out", help="output folder (default runs/report); finished runs are reused")
+    rp.add_argument("--workers", type=int, default=None)
+    rp.set_defaults(func=_report)
     return parser
 
 

@@ -56,7 +56,7 @@ class ScrewSlideResult:
         return self.tangential_n / self.normal_n
 
 
-def _press_offset(cell: Cell, q: np.ndarray, force_world: np.ndarray) -> np.ndarray:
+def press_offset(cell: Cell, q: np.ndarray, force_world: np.ndarray) -> np.ndarray:
     """Set-point twist (world-aligned, at the tool) under which the servos push with a pure
     force `force_world` at the tool point: delta = C (F, 0), C = J Kp^-1 J^T.
 
@@ -87,7 +87,7 @@ def press_against_wall(
         The set-point twist (world-aligned, at the tool) that produces the push.
     """
     q = place_tool(cell, data, _screw_pose(cell, depth_m, 0.0))
-    offset = _press_offset(cell, q, normal_force_n * cell.T_world_hole[:3, 0])
+    offset = press_offset(cell, q, normal_force_n * cell.T_world_hole[:3, 0])
     data.ctrl[cell.actuator_ids] = cell.kinematics.solve_ik(
         _screw_pose(cell, depth_m, 0.0, offset), q
     )
@@ -100,14 +100,14 @@ def _screw_pose(
     """Tool pose on the hole axis at `depth_m`, turned `angle_rad` about the axis, then moved
     by a world-aligned twist `offset` (v; w) about the tool point."""
     T = cell.T_world_tool_at_depth(depth_m)
-    T[:3, :3] = T[:3, :3] @ _rotation(np.array([0.0, 0.0, 1.0]) * angle_rad)
+    T[:3, :3] = T[:3, :3] @ rotation_matrix(np.array([0.0, 0.0, 1.0]) * angle_rad)
     if offset is not None:
         T[:3, 3] += offset[:3]
-        T[:3, :3] = _rotation(offset[3:]) @ T[:3, :3]
+        T[:3, :3] = rotation_matrix(offset[3:]) @ T[:3, :3]
     return T
 
 
-def _rotation(rotvec: np.ndarray) -> np.ndarray:
+def rotation_matrix(rotvec: np.ndarray) -> np.ndarray:
     angle = float(np.linalg.norm(rotvec))
     if angle == 0.0:
         return np.eye(3)

@@ -1,4 +1,5 @@
-"""Write a run's outputs: summary.json, timeseries.csv, fz_vs_depth.png and run.rrd.
+"""Write a run's outputs: summary.json, timeseries.csv, fz_vs_depth.png (point contact:
+wrench_vs_time.png) and run.rrd.
 
 Everything is first written into a temporary folder beside the target and moved into place at
 the end, so an interrupted or failed run leaves no half-written output folder.
@@ -28,7 +29,10 @@ def write_run(result: RunResult, out_dir: Path, rerun: bool = True) -> Path:
     try:
         (staging / "summary.json").write_text(json.dumps(result.summary, indent=2) + "\n")
         write_table(result.table, staging / "timeseries.csv")
-        plot_fz_vs_depth([result], staging / "fz_vs_depth.png")
+        if result.scenario.experiment == "point_contact":
+            plot_wrench_vs_time(result, staging / "wrench_vs_time.png")
+        else:
+            plot_fz_vs_depth([result], staging / "fz_vs_depth.png")
         if rerun:
             from screwbench.rerun_log import write_recording
 
@@ -70,6 +74,31 @@ def plot_fz_vs_depth(
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
     ax.set_title(title or "axial force against depth")
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+
+
+def plot_wrench_vs_time(result: RunResult, path: Path) -> None:
+    """The point-contact bench's forces and M_z against time, the stages marked (Fig. 13)."""
+    t, s = result.table[:, 0], result.summary
+    pc = result.scenario.point_contact
+    stage_s = pc.stage_mm / result.scenario.controller.insertion_speed_mm_s
+    fig, (ax, ax_m) = plt.subplots(2, 1, figsize=(8, 5.5), dpi=110, sharex=True)
+    for col, name in ((8, "F_x"), (9, "F_y"), (10, "F_z")):
+        ax.plot(t, result.table[:, col], lw=0.8, label=name)
+    ax_m.plot(t, result.table[:, 13], lw=0.8, color="C3", label="M_z")
+    for a in (ax, ax_m):
+        a.axvspan(pc.settle_s, pc.settle_s + stage_s, color="0.93", zorder=0)
+        a.grid(alpha=0.3)
+        a.legend(fontsize=8, loc="upper right")
+    ax.set_ylabel("force on the peg (N)")
+    ax_m.set_ylabel("moment (N m)")
+    ax_m.set_xlabel("time (s); shaded: linear stage, then screw stage")
+    k = s.get("k_measured")
+    ax.set_title(
+        f"point contact, r/h = {s['k']:g}: k' = {k:.3f}" if k is not None else "point contact"
+    )
     fig.tight_layout()
     fig.savefig(path)
     plt.close(fig)

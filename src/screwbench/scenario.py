@@ -17,11 +17,13 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Literal
 
+import numpy as np
 import yaml
 
-from screwbench import planner
+from screwbench import planner, theory
 from screwbench.cell import CellConfig, ContactConfig
 from screwbench.errors import ConfigError
+from screwbench.fixtures import ElasticBore
 from screwbench.robots import ROBOT_NAMES
 from screwbench.sensor import SensorConfig
 
@@ -51,6 +53,9 @@ class MisalignmentSection:
 
     `peg_offset_mm` is the peg mounted off-centre in the gripper: the offset d between the peg
     axis and the tool axis the arm turns it about (Eq. 26-29's axis offset, d = its norm).
+    `random_tilt_deg` and `random_offset_mm` are standard deviations of a hole tilt (random
+    direction) and a hole offset (each axis) drawn from `run.seed` and added to the above: the
+    run-to-run scatter of a real cell's fixturing (Table 5's 10 repeats).
     """
 
     hole_offset_mm: Vec2 = (0.0, 0.0)
@@ -59,6 +64,8 @@ class MisalignmentSection:
     peg_offset_mm: Vec2 = (0.0, 0.0)
     peg_tilt_deg: float = 0.0
     peg_tilt_azimuth_deg: float = 0.0
+    random_tilt_deg: float = 0.0
+    random_offset_mm: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -125,16 +132,69 @@ class RunSection:
 
 
 @dataclass(frozen=True)
+class PointContactSection:
+    """The point-contact bench (Fig. 12, Tables 1-2): the peg's edge slides along a plane at
+    beta0 to its axis, first linearly, then with the screw twist of `controller.r_over_h`.
+
+    `normal_force_n` is the push the servos are set up for (the achieved N is measured);
+    `stage_mm` the slide of each stage at `controller.insertion_speed_mm_s`; the first
+    `discard_fraction` of each stage is transient and left out of the means.
+    """
+
+    plane_tilt_deg: float = 0.5
+    normal_force_n: float = 20.0
+    stage_mm: float = 0.3
+    settle_s: float = 0.5
+    discard_fraction: float = 0.3
+    contact_depth_mm: float = 5.0
+
+
+@dataclass(frozen=True)
+class InterferenceSection:
+    """The elastic peg of an interference fit (Eq. 33-39, Tables 3-4; `screwbench.fixtures`).
+
+    The peg's modulus is `youngs_modulus_mpa` if given, else converted from `shore_a` (Gent).
+    `taper_top_diameter_mm` makes the peg a cone from `cell.peg_diameter_mm` at the tip to
+    that diameter over `taper_length_mm` (the paper's 29-34 mm peg); null: a straight peg.
+    """
+
+    shore_a: float = 65.0
+    youngs_modulus_mpa: float | None = None
+    poisson_ratio: float = 0.49
+    density_kg_m3: float = 1150.0
+    taper_top_diameter_mm: float | None = None
+    taper_length_mm: float = 40.0
+    ring_pitch_mm: float = 1.0
+    patches_per_ring: int = 12
+    patch_mass_kg: float = 0.3
+    damping_ratio: float = 1.0
+
+    @property
+    def youngs_modulus_pa(self) -> float:
+        if self.youngs_modulus_mpa is not None:
+            return self.youngs_modulus_mpa * 1e6
+        return theory.shore_a_to_youngs_modulus(self.shore_a)
+
+
+@dataclass(frozen=True)
 class Scenario:
-    """A whole scenario file."""
+    """A whole scenario file.
+
+    `experiment` picks the paper's experiment: "clearance" (Section V.C, the insertion loop
+    into a rigid bore), "interference" (Section V.B, the same loop into an elastic fit, section
+    `interference`) or "point_contact" (Section V.A, section `point_contact`).
+    """
 
     name: str = "scenario"
     robot: str = "irb1200_5_09"
+    experiment: Literal["clearance", "interference", "point_contact"] = "clearance"
     cell: CellSection = field(default_factory=CellSection)
     misalignment: MisalignmentSection = field(default_factory=MisalignmentSection)
     controller: ControllerSection = field(default_factory=ControllerSection)
     sensor: SensorSection = field(default_factory=SensorSection)
     run: RunSection = field(default_factory=RunSection)
+    point_contact: PointContactSection = field(default_factory=PointContactSection)
+    interference: InterferenceSection = field(default_factory=InterferenceSection)
 
     def validate(self) -> None:
         """Raise `ConfigError` naming the first out-of-range value (key path)."""
@@ -169,11 +229,27 @@ class Scenario:
             )
         if r.depth_mm > self.cell.hole_depth_mm - 0.5 * self.cell.peg_diameter_mm:
             raise ConfigError("run.depth_mm", "the peg's nose would hit the hole floor")
+        pc, fit = self.point_contact, self.interference
+        for name in ("normal_force_n", "stage_mm", "settle_s"):
+            _positive(f"point_contact.{name}", getattr(pc, name))
+        if not 0 <= pc.discard_fraction < 0.9:
+            raise ConfigError("point_contact.discard_fraction", "must lie in [0, 0.9)")
+        if fit.youngs_modulus_mpa is None and not 20 <= fit.shore_a <= 80:
+            raise ConfigError(
+                "interference.shore_a",
+                f"the Shore A -> E conversion holds for 20-80, got {fit.shore_a}",
+            )
+        for name in ("random_tilt_deg", "random_offset_mm"):
+            if getattr(self.misalignment, name) < 0:
+                raise ConfigError(f"misalignment.{name}", "must be >= 0 (a standard deviation)")
+        if fit.youngs_modulus_mpa is not None:
+            _positive("interference.youngs_modulus_mpa", fit.youngs_modulus_mpa)
         self.cell_config().validate()
 
     def cell_config(self) -> CellConfig:
         """The cell in SI units (validated by `CellConfig.validate`)."""
         c, m, s = self.cell, self.misalignment, self.sensor
+        hole_offset, hole_tilt, hole_azimuth = self._hole_pose_error()
         return CellConfig(
             robot=self.robot,
             peg_diameter_m=c.peg_diameter_mm * 1e-3,
@@ -185,9 +261,9 @@ class Scenario:
             hole_facets=c.hole_facets,
             friction=c.friction,
             contact=ContactConfig(cone=c.cone),
-            hole_offset_m=(m.hole_offset_mm[0] * 1e-3, m.hole_offset_mm[1] * 1e-3),
-            hole_tilt_rad=math.radians(m.hole_tilt_deg),
-            hole_tilt_azimuth_rad=math.radians(m.hole_tilt_azimuth_deg),
+            hole_offset_m=hole_offset,
+            hole_tilt_rad=hole_tilt,
+            hole_tilt_azimuth_rad=hole_azimuth,
             peg_offset_m=(m.peg_offset_mm[0] * 1e-3, m.peg_offset_mm[1] * 1e-3),
             peg_tilt_rad=math.radians(m.peg_tilt_deg),
             peg_tilt_azimuth_rad=math.radians(m.peg_tilt_azimuth_deg),
@@ -206,7 +282,51 @@ class Scenario:
                 tool_mass_error_kg=s.tool_mass_error_kg,
                 bias=(*s.bias_n, *s.bias_nm),
             ),
+            **self._experiment_cell(),
         )
+
+    def _hole_pose_error(self) -> tuple[tuple[float, float], float, float]:
+        """Hole offset (m), tilt and tilt azimuth (rad): the set values plus the seeded random
+        part (a tilt vector is the set one plus a random one of std `random_tilt_deg`)."""
+        m = self.misalignment
+        offset = np.array(m.hole_offset_mm) * 1e-3
+        azimuth = math.radians(m.hole_tilt_azimuth_deg)
+        tilt_vec = math.radians(m.hole_tilt_deg) * np.array([math.cos(azimuth), math.sin(azimuth)])
+        if m.random_tilt_deg > 0 or m.random_offset_mm > 0:
+            rng = np.random.default_rng([self.run.seed, 0x5C3E])  # apart from the sensor's
+            offset = offset + rng.normal(0.0, m.random_offset_mm * 1e-3, 2)
+            tilt_vec = tilt_vec + rng.normal(0.0, math.radians(m.random_tilt_deg), 2)
+        tilt = float(np.hypot(*tilt_vec))
+        azimuth = float(math.atan2(tilt_vec[1], tilt_vec[0])) if tilt > 0 else azimuth
+        return (float(offset[0]), float(offset[1])), tilt, azimuth
+
+    def _experiment_cell(self) -> dict[str, Any]:
+        """The cell fields an experiment changes (fixture, elastic bore, taper)."""
+        if self.experiment == "point_contact":
+            pc = self.point_contact
+            return {
+                "fixture": "plane",
+                "plane_tilt_rad": math.radians(pc.plane_tilt_deg),
+                "plane_contact_depth_m": pc.contact_depth_mm * 1e-3,
+            }
+        if self.experiment == "interference":
+            fit = self.interference
+            taper = None
+            if fit.taper_top_diameter_mm is not None:
+                taper = (fit.taper_top_diameter_mm * 1e-3, fit.taper_length_mm * 1e-3)
+            return {
+                "elastic": ElasticBore(
+                    youngs_modulus_pa=fit.youngs_modulus_pa,
+                    poisson_ratio=fit.poisson_ratio,
+                    ring_pitch_m=fit.ring_pitch_mm * 1e-3,
+                    patches_per_ring=fit.patches_per_ring,
+                    patch_mass_kg=fit.patch_mass_kg,
+                    damping_ratio=fit.damping_ratio,
+                ),
+                "peg_taper": taper,
+                "peg_density_kg_m3": fit.density_kg_m3,
+            }
+        return {}
 
     def to_dict(self) -> dict[str, Any]:
         """The resolved scenario as plain YAML/JSON data."""
@@ -307,6 +427,8 @@ def scenario_from_dict(tree: dict[str, Any]) -> Scenario:
     scenario = _convert(Scenario, tree, "")
     scenario.validate()
     c = scenario.controller
+    if c.screw == "auto" and scenario.experiment != "clearance":
+        raise ConfigError("controller.screw", "auto plans clearance fits only (Eq. 28-32)")
     if c.screw == "auto":
         result = planner.plan(plan_inputs(scenario, r_over_h=None))
         if not result.feasible:
@@ -316,7 +438,7 @@ def scenario_from_dict(tree: dict[str, Any]) -> Scenario:
         )
         scenario = dataclasses.replace(scenario, controller=c)
         scenario.validate()
-    elif c.strategy == "screw":
+    elif c.strategy == "screw" and scenario.experiment == "clearance":
         inputs = plan_inputs(scenario, c.r_over_h)
         for problem in planner.check(inputs, c.r_over_h, c.motion_step_mm * 1e-3):
             warnings.warn(ScrewConstraintWarning(f"controller: {problem}"), stacklevel=2)

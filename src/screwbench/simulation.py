@@ -3,6 +3,8 @@
 Each control period the loop (1) steps MuJoCo T / dt times with the joint set-points held (the
 cell's set-point filter interpolates them), (2) reads the F/T sensor, (3) asks the controller for
 Delta P, (4) maps it to joint set-points through Pinocchio's tool Jacobian at the set-point.
+Eq. 42 turns with the actual insertion increment of the last period, or under position control
+(K_e = 0) with the programmed one.
 Guards end the run as "aborted" (MuJoCo warning, non-finite state, joint limit, protective stop
 when a wrench component reaches the sensor range) or "jammed" (no depth progress for
 `run.jam_time_s` while F_z holds near F_ref); reaching `run.depth_mm` is "inserted".
@@ -82,6 +84,10 @@ def run_scenario(scenario: Scenario, progress: Callable[[float], None] | None = 
         scenario: a validated scenario.
         progress: called with the fraction of target depth reached, now and then.
     """
+    if scenario.experiment == "point_contact":
+        from screwbench.point_contact import run_point_contact
+
+        return run_point_contact(scenario, progress)
     wall_start = time.perf_counter()
     cell = build_cell(scenario.cell_config())
     m, kin = cell.model, cell.kinematics
@@ -91,10 +97,15 @@ def run_scenario(scenario: Scenario, progress: Callable[[float], None] | None = 
     substeps = int(round(period / m.opt.timestep))
     reader = cell.wrench_reader(sample_period_s=period)
     c = scenario.controller
+    # The screw's pitch h = r / (r/h) refers to the radius the peg slides at: its own in a
+    # clearance fit, the bore's in an interference fit (Eq. 39: h_W = r_h^2 / h).
+    radius = 0.5 * (
+        cell.config.hole_diameter_m
+        if scenario.experiment == "interference"
+        else cell.config.peg_diameter_m
+    )
     screw = (
-        ScrewTerm(c.r_over_h, 0.5 * cell.config.peg_diameter_m, c.motion_step_mm * 1e-3)
-        if c.strategy == "screw"
-        else None
+        ScrewTerm(c.r_over_h, radius, c.motion_step_mm * 1e-3) if c.strategy == "screw" else None
     )
     controller = InsertionController(gains, screw)
     kp = m.actuator_gainprm[cell.actuator_ids, 0].copy()
@@ -112,6 +123,12 @@ def run_scenario(scenario: Scenario, progress: Callable[[float], None] | None = 
     # Eq. 42 turns the peg from the moment its tip reaches the hole mouth (the chamfer's top):
     # the reciprocation swings about the angle the peg enters with.
     screw_start = -cell.config.chamfer_depth_m
+    # Position control (K_e = 0, the interference fit of Section V.B) runs a programmed
+    # trajectory: Eq. 42 then turns with the programmed increment v_a T. With the actual one the
+    # servo's axial lag after each reversal (the friction turns axial for ~50 ms) would flatten
+    # the twist for ~0.2 s of every stroke (h'_W/h_W 92 % instead of 99.6 % at r/h 2).
+    position_control = not np.any(gains.stiffness)
+    dz_command = gains.insertion_speed_m_s * period
 
     n_periods = int(max_time / period)
     table = np.zeros((n_periods, len(COLUMNS)))
@@ -133,7 +150,7 @@ def run_scenario(scenario: Scenario, progress: Callable[[float], None] | None = 
         mujoco.mj_step(m, data, nstep=substeps)
         step_time += clock() - t0
         if k % HEALTH_EVERY == 0:
-            reason = _health(data)
+            reason = health_check(data)
             if reason:
                 break
         wrench = reader.read_raw(sensor_raw, R_site)
@@ -154,7 +171,8 @@ def run_scenario(scenario: Scenario, progress: Callable[[float], None] | None = 
                 f"at depth {depth * 1e3:.2f} mm"
             )
             break
-        delta_p = controller.step(wrench, dz_actual if depth >= screw_start else 0.0)
+        dz_screw = dz_command if position_control else dz_actual
+        delta_p = controller.step(wrench, dz_screw if depth >= screw_start else 0.0)
         row[14:20] = delta_p * scale
         dq = joint_increment(kin, q_sp, delta_p)
         over = (np.abs(dq) * inv_max_dq).max()
@@ -185,17 +203,21 @@ def run_scenario(scenario: Scenario, progress: Callable[[float], None] | None = 
     else:
         status = "jammed"
         reason = f"time limit: {max_time:.0f} s without reaching {target * 1e3:g} mm"
-    health = _health(data)
+    health = health_check(data)
     if health:  # a warning in the last few periods still aborts the run
         status, reason = "aborted", health
     table = table[:rows]
     wall = time.perf_counter() - wall_start
     summary = summarize(scenario, status, reason, table, wall, gain_eigs)
     summary["mj_step_time_s"] = step_time
+    if scenario.experiment == "interference":
+        from screwbench import interference
+
+        summary.update(interference.summarize(scenario, table))
     return RunResult(scenario, status, reason, table, summary, cell)
 
 
-def _health(data: mujoco.MjData) -> str:
+def health_check(data: mujoco.MjData) -> str:
     """Why the state is unusable ("" if it is fine): a MuJoCo warning or a non-finite value."""
     if data.warning.number.any():
         names = [mujoco.mjtWarning(i).name for i, n in enumerate(data.warning.number) if n]

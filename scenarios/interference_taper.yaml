@@ -1,0 +1,30 @@
+# The paper's interference-fit experiment (Section V.B, Tables 3-4): a 65 Shore A rubber taper
+# peg (29 mm at the tip, 34 mm at the top) into a rigid 30 mm x 60 mm aluminium hole under
+# position control, reciprocating screw at v_a = 2 mm/s and 1.11 Hz, 8 s of insertion (Fig. 17).
+#   screwbench run scenarios/interference_taper.yaml --set controller.r_over_h=2
+#   screwbench run scenarios/interference_taper.yaml --set controller.strategy=linear
+name: interference_taper
+experiment: interference
+cell:
+  peg_diameter_mm: 29.0        # the taper's tip
+  hole_diameter_mm: 30.00      # rigid aluminium hole
+  hole_depth_mm: 32            # the modelled part of the 60 mm bore (the peg goes 16 mm in)
+  hole_chamfer_mm: 1.0
+  friction: 0.5                # dry rubber on machined aluminium (documented choice)
+interference:
+  shore_a: 65                  # E_p = 4.43 MPa (Gent), E_e = E_p / (1 - nu_p) (Eq. 38)
+  poisson_ratio: 0.49
+  taper_top_diameter_mm: 34.0
+  taper_length_mm: 40          # not given in the paper: 29 -> 34 mm over 40 mm (assumption)
+controller:
+  strategy: screw
+  r_over_h: 1.0
+  insertion_speed_mm_s: 2.0
+  motion_step_mm: 0.9          # f_screw = v_a / (2 x 0.9 mm) = 1.11 Hz (Table 3)
+  stiffness: [0, 0, 0, 0, 0, 0]  # position control: K_e = 0, the tool follows v_a
+  reference_wrench: [0, 0, -150, 0, 0, 0]
+run:
+  depth_mm: 16                 # 8 s at 2 mm/s
+  window_mm: [12, 16]
+  timestep_ms: 2
+  seed: 0
