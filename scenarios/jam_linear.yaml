@@ -7,7 +7,7 @@ misalignment:
 controller:
   strategy: linear
   insertion_speed_mm_s: 1.0
-  admittance_step_ms: 500
+  admittance_step_mm: 0.5       # K_e per 0.5 mm of insertion: T_s = 0.5 mm / v_a (500 ms at 1 mm/s)
 run:
   depth_mm: 30
   window_mm: [22, 28]

@@ -29,7 +29,7 @@ controller:
   stiffness: [0.006, 0.006, 0.01, 0.003, 0.003, 0.003]   # paper's K_e, mm/N and deg/(N m) per step
   reference_wrench: [0, 0, -50, 0, 0, 0]
   control_period_ms: 12          # controller period; set-points are filtered over it
-  admittance_step_ms: 500
+  admittance_step_mm: 0.5       # K_e per 0.5 mm of insertion: T_s = 0.5 mm / v_a (500 ms at 1 mm/s)
 run:
   depth_mm: 30                 # from the bottom of the chamfer
   window_mm: [22, 28]

@@ -57,9 +57,9 @@ def test_the_continuous_screw_violates_eq28_and_the_stroke_does_not(runs):
 def test_continuous_screw_raises_the_lateral_force_the_stroke_inserts(runs):
     for name in ("linear", "continuous", "stroke"):
         assert runs[name]["status"] == "inserted", name
-    # measured: continuous 3.78 N, planner's stroke 1.60 N (|F_x|, |F_y| over 22-28 mm)
+    # measured: continuous 2.12 N, planner's stroke 1.00 N (|F_x|, |F_y| over 22-28 mm)
     assert _lateral(runs["continuous"]) > 1.8 * _lateral(runs["stroke"])
     ratio = runs["stroke"]["mean_fz_window_n"] / runs["linear"]["mean_fz_window_n"]
-    # measured 27.3 % against 24.3 %: 0.9 mm strokes reverse every 0.45 s, and the friction
+    # measured 26.7 % against 24.3 %: 0.9 mm strokes reverse every 0.45 s, and the friction
     # model's lag at reversals (docs/contact_model.md) costs ~3 pp; 4 pp is the bound here
     assert ratio == pytest.approx(theory.axial_force_ratio(K), abs=0.04)

@@ -18,9 +18,10 @@ SWEEP = Path(__file__).parents[1] / "scenarios" / "jam_rate.yaml"
 @pytest.mark.slow
 @pytest.mark.xfail(
     strict=True,
-    reason="measured (200 runs): screw 92 % vs linear 100 % inserted at 0.5-0.7 deg (one draw), "
-    "screw >= linear in the other five levels (25 % vs 11 % at 1.1-1.5 deg); 6 of 64 inserted "
-    "linear runs sit 1-7 % beyond lambda of the exact quadrangle (docs/jamming.md)",
+    reason="measured (200 runs): screw 92 % vs linear 100 % inserted at 0.5-0.7 deg and 50 % vs "
+    "71 % at 0.7-0.9 deg (5 draws jam at entry with the screw only: an Eq. 42 reversal as the "
+    "wedge forms), screw ahead at 0.9-1.5 deg; 65 vs 65 in total; 6 of 65 inserted linear runs "
+    "sit up to 6 % beyond lambda of the exact quadrangle, all screw runs inside (docs/jamming.md)",
 )
 def test_screw_success_rate_is_at_least_linear_and_points_sit_in_the_quadrangle(tmp_path):
     spec = load_sweep_file(SWEEP)

@@ -73,8 +73,10 @@ class ControllerSection:
     """Eq. 41 admittance and Eq. 42 screw term.
 
     `stiffness` is K_e = (k_x, k_y, k_z, k_thx, k_thy, k_thz) in mm/N (translations) and
-    deg/(N m) (rotations) per admittance step of `admittance_step_ms`; every control period of
-    `control_period_ms` applies the fraction period / step of it (docs/controller.md);
+    deg/(N m) (rotations) per admittance step: the time T_s the tool takes to insert
+    `admittance_step_mm` at v_a (0.5 mm: 500 ms at 1 mm/s), or a fixed `admittance_step_ms` if
+    that is given. Every control period of `control_period_ms` applies the fraction period / T_s
+    of it (docs/controller.md);
     `damping` is B_e in the same units times s; `reference_wrench` is F_ref (N, N m), tool
     frame. `screw: auto` lets the reciprocation planner (Eq. 28-32, `screwbench.planner`) choose
     the strategy's r/h and motion step from `resonance_hz` (f_r) and the factors `k_m`, `k_i`,
@@ -89,7 +91,8 @@ class ControllerSection:
     damping: Vec6 = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     reference_wrench: Vec6 = (0.0, 0.0, -50.0, 0.0, 0.0, 0.0)
     control_period_ms: float = 12.0
-    admittance_step_ms: float = 500.0
+    admittance_step_mm: float = 0.5
+    admittance_step_ms: float | None = None
     screw: Literal["manual", "auto"] = "manual"
     resonance_hz: float = 20.0
     k_m: float = 0.3
@@ -204,7 +207,9 @@ class Scenario:
         _positive("controller.insertion_speed_mm_s", c.insertion_speed_mm_s)
         _positive("controller.motion_step_mm", c.motion_step_mm)
         _positive("controller.control_period_ms", c.control_period_ms)
-        _positive("controller.admittance_step_ms", c.admittance_step_ms)
+        _positive("controller.admittance_step_mm", c.admittance_step_mm)
+        if c.admittance_step_ms is not None:
+            _positive("controller.admittance_step_ms", c.admittance_step_ms)
         if c.r_over_h < 0:
             raise ConfigError("controller.r_over_h", f"must be >= 0, got {c.r_over_h}")
         if c.strategy == "screw" and c.r_over_h == 0:

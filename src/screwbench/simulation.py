@@ -73,8 +73,20 @@ def admittance_gains(s: Scenario) -> AdmittanceGains:
         c.reference_wrench,
         c.control_period_ms * 1e-3,
         c.insertion_speed_mm_s * 1e-3,
-        c.admittance_step_ms * 1e-3,
+        admittance_step_s(s),
     )
+
+
+def admittance_step_s(s: Scenario) -> float:
+    """T_s: the time to insert `admittance_step_mm` at v_a, or the fixed `admittance_step_ms`.
+
+    Per unit of depth the admittance then corrects alike at every speed, so the moment the
+    tilted hole needs (M ~ v_a T_s / k_theta, docs/controller.md) does not grow with v_a.
+    """
+    c = s.controller
+    if c.admittance_step_ms is not None:
+        return c.admittance_step_ms * 1e-3
+    return c.admittance_step_mm / c.insertion_speed_mm_s
 
 
 def run_scenario(scenario: Scenario, progress: Callable[[float], None] | None = None) -> RunResult:
