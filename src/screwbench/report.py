@@ -126,8 +126,8 @@ def _family(
     return _summaries(rows)
 
 
-def _k_jobs(values: list[float], extra: tuple[str, ...] = ()) -> list[Job]:
-    return [Job(f"k={k:g}", (f"controller.r_over_h={k}", *extra)) for k in values]
+def _k_jobs(values: list[float]) -> list[Job]:
+    return [Job(f"k={k:g}", (f"controller.r_over_h={k}",)) for k in values]
 
 
 def _strategy_jobs(values: list[float]) -> list[Job]:
@@ -335,12 +335,12 @@ TABLE5_HEADER = [
 def _fig_point_contact(results: dict[str, Any], path: Path) -> None:
     """Fig. 14(b): mu_a and mu_t against r/h."""
     fig, ax = plt.subplots(figsize=(7, 4.2), dpi=110)
-    mu = 0.135
+    k1 = list(PAPER_TABLE1)
+    sims = [results["table1"][f"k={k:g}"] for k in k1]
+    mu = sims[0]["scenario"]["cell"]["friction"]
     ks = np.linspace(0, 4.2, 200)
     ax.plot(ks, [theory.mu_axial(mu, k) for k in ks], "C0-", lw=1, label="mu_a, Eq. 9")
     ax.plot(ks, [theory.mu_tangential(mu, k) for k in ks], "C1-", lw=1, label="mu_t, Eq. 10")
-    k1 = list(PAPER_TABLE1)
-    sims = [results["table1"][f"k={k:g}"] for k in k1]
     ax.plot(k1, [s["mu_a"] for s in sims], "C0o", label="mu_a screwbench")
     ax.plot(k1, [s["mu_t"] for s in sims], "C1o", label="mu_t screwbench")
     ax.plot(k1, [PAPER_TABLE1[k][1] for k in k1], "C0x", label="mu_a paper (Table 1)")

@@ -53,6 +53,15 @@ def _log_geometry(rec: rr.RecordingStream, result: RunResult) -> None:
         ),
         static=True,
     )
+    patches = [g for g in range(m.ngeom) if m.body(m.geom_bodyid[g]).name.startswith("patch_")]
+    if patches:  # the elastic bore's contact patches, at rest
+        rec.log(
+            "world/hole/patches",
+            rr.Points3D(
+                data.geom_xpos[patches], radii=m.geom_size[patches, 0], colors=[60, 60, 60]
+            ),
+            static=True,
+        )
     rows = result.table[::POSE_EVERY]
     peg_pos, peg_quat, arm = [], [], []
     chain_bodies = [m.body(link.name).id for link in cell.chain.links]
@@ -65,22 +74,33 @@ def _log_geometry(rec: rr.RecordingStream, result: RunResult) -> None:
             np.vstack([data.xpos[b] for b in chain_bodies] + [data.site_xpos[cell.peg_tip_site]])
         )
     times = rr.TimeColumn("sim_time", duration=rows[:, 0])
-    rec.log(
-        "world/peg",
-        rr.Capsules3D(
-            lengths=[2 * m.geom_size[cell.peg_geom][1]],
-            radii=[m.geom_size[cell.peg_geom][0]],
-            translations=[[0, 0, -m.geom_size[cell.peg_geom][1]]],
-            colors=[150, 165, 190],
-        ),
-        static=True,
-    )
+    rec.log("world/peg", _peg_shape(m, cell.peg_geom), static=True)
     rec.send_columns(
         "world/peg",
         indexes=[times],
         columns=rr.Transform3D.columns(translation=peg_pos, quaternion=peg_quat),
     )
     rec.send_columns("world/arm", indexes=[times], columns=rr.LineStrips3D.columns(strips=arm))
+
+
+def _peg_shape(m: mujoco.MjModel, geom: int):
+    """The peg in its geom frame: a capsule, or the taper's mesh."""
+    if m.geom_type[geom] == mujoco.mjtGeom.mjGEOM_MESH:
+        mesh = m.geom_dataid[geom]
+        v0, nv = m.mesh_vertadr[mesh], m.mesh_vertnum[mesh]
+        f0, nf = m.mesh_faceadr[mesh], m.mesh_facenum[mesh]
+        return rr.Mesh3D(
+            vertex_positions=m.mesh_vert[v0 : v0 + nv],
+            triangle_indices=m.mesh_face[f0 : f0 + nf],
+            albedo_factor=[80, 80, 85],
+        )
+    half = m.geom_size[geom][1]
+    return rr.Capsules3D(
+        lengths=[2 * half],
+        radii=[m.geom_size[geom][0]],
+        translations=[[0, 0, -half]],
+        colors=[150, 165, 190],
+    )
 
 
 def _xyzw(xmat: np.ndarray) -> np.ndarray:
