@@ -18,10 +18,10 @@ SWEEP = Path(__file__).parents[1] / "scenarios" / "jam_rate.yaml"
 @pytest.mark.slow
 @pytest.mark.xfail(
     strict=True,
-    reason="measured (200 runs): screw 92 % vs linear 100 % inserted at 0.5-0.7 deg and 50 % vs "
-    "71 % at 0.7-0.9 deg (5 draws jam at entry with the screw only: an Eq. 42 reversal as the "
-    "wedge forms), screw ahead at 0.9-1.5 deg; 65 vs 65 in total; 6 of 65 inserted linear runs "
-    "sit up to 6 % beyond lambda of the exact quadrangle, all screw runs inside (docs/jamming.md)",
+    reason="measured (200 runs, jammed = under 10 % of v_a for 2 s): 33 vs 33 inserted, screw "
+    "38 % vs linear 54 % at 0.5-0.7 deg, ahead at 0.3-0.5 and 0.9-1.1 deg; both stall at the "
+    "same entry wedges and Eq. 42 stops turning with the insertion; 1 of 33 inserted linear "
+    "runs sits 4 % beyond lambda of the exact quadrangle, all screw runs inside (docs/jamming.md)",
 )
 def test_screw_success_rate_is_at_least_linear_and_points_sit_in_the_quadrangle(tmp_path):
     spec = load_sweep_file(SWEEP)

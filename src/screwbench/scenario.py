@@ -122,7 +122,9 @@ class RunSection:
 
     `depth_mm` is the peg-tip depth below the chamfer bottom at which the run ends; `window_mm`
     the depth range of the summary means; `jam_time_s` how long the depth may stall while the
-    axial force holds at the reference before the run is called jammed.
+    axial force holds at the reference before the run is called jammed. Stalled means slower than
+    `jam_speed_fraction` of v_a: a peg creeping at 3 % of v_a against a 100 N push is stuck (it
+    takes minutes for the last millimetre, where the time limit would call it jammed anyway).
     """
 
     depth_mm: float = 30.0
@@ -130,6 +132,7 @@ class RunSection:
     timestep_ms: float = 2.0
     seed: int = 0
     jam_time_s: float = 2.0
+    jam_speed_fraction: float = 0.1
     approach_mm: float = 1.0
     max_time_s: float | None = None
 
@@ -220,6 +223,8 @@ class Scenario:
         _positive("run.depth_mm", r.depth_mm)
         _positive("run.timestep_ms", r.timestep_ms)
         _positive("run.jam_time_s", r.jam_time_s)
+        if not 0 < r.jam_speed_fraction < 1:
+            raise ConfigError("run.jam_speed_fraction", "must lie in (0, 1)")
         if not 0 <= r.window_mm[0] < r.window_mm[1] <= r.depth_mm:
             raise ConfigError(
                 "run.window_mm",

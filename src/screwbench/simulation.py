@@ -7,7 +7,8 @@ Eq. 42 turns with the actual insertion increment of the last period, or under po
 (K_e = 0) with the programmed one.
 Guards end the run as "aborted" (MuJoCo warning, non-finite state, joint limit, protective stop
 when a wrench component reaches the sensor range) or "jammed" (no depth progress for
-`run.jam_time_s` while F_z holds near F_ref); reaching `run.depth_mm` is "inserted".
+`run.jam_time_s`, i.e. slower than `run.jam_speed_fraction` of v_a, while F_z holds near
+F_ref); reaching `run.depth_mm` is "inserted".
 """
 
 from __future__ import annotations
@@ -130,7 +131,9 @@ def run_scenario(scenario: Scenario, progress: Callable[[float], None] | None = 
     expected = (target - start_depth) / gains.insertion_speed_m_s
     max_time = scenario.run.max_time_s or 3.0 * expected + 5.0
     jam_rows = max(1, int(round(scenario.run.jam_time_s / period)))
-    jam_progress_mm = 1e3 * 0.01 * gains.insertion_speed_m_s * scenario.run.jam_time_s
+    jam_progress_mm = (
+        1e3 * scenario.run.jam_speed_fraction * gains.insertion_speed_m_s * scenario.run.jam_time_s
+    )
     fz_ref = gains.reference_wrench[2]
     # Eq. 42 turns the peg from the moment its tip reaches the hole mouth (the chamfer's top):
     # the reciprocation swings about the angle the peg enters with.
