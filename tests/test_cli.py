@@ -81,6 +81,17 @@ def test_run_writes_the_outputs_and_compare_reads_them(tmp_path):
         (["sweep", "{scenario}", "--param", "controller.r_over_h"], "--param"),
         (["run", "{scenario}", "--set", "interference.shore_a=95"], "interference.shore_a"),
         (["run", "{scenario}", "--set", "experiment=bending"], "experiment"),
+        (
+            [
+                "run",
+                "{scenario}",
+                "--set",
+                "experiment=interference",
+                "--set",
+                "interference.patches_per_ring=3",
+            ],
+            "interference.patches_per_ring",
+        ),
         (["run", "{scenario}", "--set", "misalignment.random_tilt_deg=-1"], "random_tilt_deg"),
     ],
 )

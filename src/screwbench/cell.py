@@ -282,7 +282,6 @@ class Cell:
     T_tool0_tool: np.ndarray
     joint_names: tuple[str, ...]
     actuator_names: tuple[str, ...]
-    wall_geom_ids: np.ndarray = field(init=False)
     hole_geom_ids: np.ndarray = field(init=False)
 
     def __post_init__(self) -> None:
@@ -294,9 +293,6 @@ class Cell:
         self.peg_geom = m.geom("peg").id
         hole_body = m.body("hole").id
         self.hole_geom_ids = np.flatnonzero(m.geom_bodyid == hole_body)
-        self.wall_geom_ids = np.array(
-            [g for g in self.hole_geom_ids if m.geom(g).name.startswith("wall_")], dtype=int
-        )
         self.qpos_adr = np.array([m.joint(n).qposadr[0] for n in self.joint_names])
         self.dof_adr = np.array([m.joint(n).dofadr[0] for n in self.joint_names])
         self.actuator_ids = np.array([m.actuator(n).id for n in self.actuator_names])

@@ -372,7 +372,7 @@ def _jamming_diagram(args: argparse.Namespace) -> int:
 
 
 def _report(args: argparse.Namespace) -> int:
-    from screwbench.report import build_report
+    from screwbench.report import RunsFailedError, build_report
 
     out = Path(args.out) if args.out else Path("runs") / "report"
     done = [0]
@@ -382,7 +382,11 @@ def _report(args: argparse.Namespace) -> int:
         if sys.stderr.isatty():
             print(f"\r  {done[0]} runs: {name[:60]:<60}", end="", file=sys.stderr, flush=True)
 
-    path = build_report(out, quick=args.quick, workers=args.workers, progress=progress)
+    try:
+        path = build_report(out, quick=args.quick, workers=args.workers, progress=progress)
+    except RunsFailedError as exc:
+        print(f"\nscrewbench report: {exc}", file=sys.stderr)
+        return 1
     if sys.stderr.isatty():
         print(file=sys.stderr)
     print(f"report: {path} and {out / 'report.md'} (figures in {out / 'figures'})")

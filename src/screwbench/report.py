@@ -90,6 +90,10 @@ TABLE5_R_OVER_H = [0, 0.6, 1.0, 1.5, 2.0]
 SPEEDS = [0.5, 1.0, 2.0]
 
 
+class RunsFailedError(RuntimeError):
+    """A family's simulation failed (not bad input: the CLI exits 1 with this one line)."""
+
+
 @dataclass(frozen=True)
 class Plan:
     """How much of each family to run: repeats of Table 5 and of the speed study."""
@@ -120,9 +124,9 @@ def _family(
         workers=workers,
         progress=None if progress is None else lambda r: progress(f"{out.name}/{r['name']}"),
     )
-    failed = [r["name"] for r in rows if r.get("status") == "failed"]
+    failed = [f"{r['name']} ({r.get('reason', '')})" for r in rows if r.get("status") == "failed"]
     if failed:
-        raise RuntimeError(f"report: runs failed in {out}: {', '.join(failed)}")
+        raise RunsFailedError(f"runs failed in {out}: {'; '.join(failed)}")
     return _summaries(rows)
 
 

@@ -254,6 +254,24 @@ class Scenario:
                 raise ConfigError(f"misalignment.{name}", "must be >= 0 (a standard deviation)")
         if fit.youngs_modulus_mpa is not None:
             _positive("interference.youngs_modulus_mpa", fit.youngs_modulus_mpa)
+        for name in ("density_kg_m3", "taper_length_mm", "ring_pitch_mm", "patch_mass_kg"):
+            _positive(f"interference.{name}", getattr(fit, name))
+        if not 0.0 <= fit.poisson_ratio < 0.5:
+            raise ConfigError(
+                "interference.poisson_ratio", f"must lie in [0, 0.5), got {fit.poisson_ratio}"
+            )
+        if fit.patches_per_ring < 6:
+            raise ConfigError("interference.patches_per_ring", "must be >= 6")
+        if fit.damping_ratio < 0:
+            raise ConfigError("interference.damping_ratio", "must be >= 0")
+        if fit.taper_top_diameter_mm is not None and not (
+            fit.taper_top_diameter_mm > self.cell.peg_diameter_mm
+            and fit.taper_length_mm < self.cell.peg_length_mm
+        ):
+            raise ConfigError(
+                "interference.taper_top_diameter_mm",
+                "must exceed cell.peg_diameter_mm (the tip), over a taper_length_mm inside the peg",
+            )
         self.cell_config().validate()
 
     def cell_config(self) -> CellConfig:
