@@ -123,3 +123,24 @@ def test_protective_stop_aborts_the_run():
     )
     assert result.status == "aborted" and "protective stop" in result.reason
     assert np.all(np.isfinite(result.table))
+
+
+@pytest.mark.parametrize("increment", ["actual", "programmed"])
+def test_eq42_increment_decides_whether_a_stalled_peg_keeps_turning(increment):
+    """Wedged at 2 deg of tilt: Eq. 42 on the actual dz stops turning with the insertion; on the
+    programmed v_a T it keeps reciprocating (and winds the wrist against the wedge)."""
+    overrides = [
+        "controller.strategy=screw",
+        "controller.r_over_h=1",
+        f"controller.screw_increment={increment}",
+    ]
+    result = run_scenario(load_scenario(SCENARIOS / "jam_linear.yaml", overrides))
+    assert result.status == "jammed"
+    last = result.table[-80:]  # the last ~1 s of the stall
+    turned_deg = math.degrees(np.abs(np.diff(last[:, 7])).sum())
+    h_deg_per_mm = math.degrees(1e-3 / (0.5 * 29.96e-3))  # 1/h for r/h = 1
+    if increment == "actual":
+        depth_mm = last[-1, 1] - last[0, 1]
+        assert turned_deg < 2 * h_deg_per_mm * max(depth_mm, 0.0) + 0.02
+    else:  # v_a T / h per period: ~3.8 deg/s at 1 mm/s, whatever the depth does
+        assert turned_deg > 0.3 * h_deg_per_mm * 1.0

@@ -81,6 +81,9 @@ class ControllerSection:
     frame. `screw: auto` lets the reciprocation planner (Eq. 28-32, `screwbench.planner`) choose
     the strategy's r/h and motion step from `resonance_hz` (f_r) and the factors `k_m`, `k_i`,
     `k_f`; explicit screw parameters that violate Eq. 28-32 load with a warning.
+    `screw_increment` is the dz that Eq. 42 turns by: the "actual" insertion of the last period
+    (the SPEC's reading), or the "programmed" v_a T, so the peg keeps turning while it is held
+    up (position control, K_e = 0, always turns by the programmed increment).
     """
 
     strategy: Literal["linear", "screw"] = "linear"
@@ -94,6 +97,7 @@ class ControllerSection:
     admittance_step_mm: float = 0.5
     admittance_step_ms: float | None = None
     screw: Literal["manual", "auto"] = "manual"
+    screw_increment: Literal["actual", "programmed"] = "actual"
     resonance_hz: float = 20.0
     k_m: float = 0.3
     k_i: float = 0.3

@@ -4,7 +4,7 @@ Each control period the loop (1) steps MuJoCo T / dt times with the joint set-po
 cell's set-point filter interpolates them), (2) reads the F/T sensor, (3) asks the controller for
 Delta P, (4) maps it to joint set-points through Pinocchio's tool Jacobian at the set-point.
 Eq. 42 turns with the actual insertion increment of the last period, or under position control
-(K_e = 0) with the programmed one.
+(K_e = 0) or with `controller.screw_increment: programmed` with the programmed one, v_a T.
 Guards end the run as "aborted" (MuJoCo warning, non-finite state, joint limit, protective stop
 when a wrench component reaches the sensor range) or "jammed" (no depth progress for
 `run.jam_time_s`, i.e. slower than `run.jam_speed_fraction` of v_a, while F_z holds near
@@ -142,7 +142,7 @@ def run_scenario(scenario: Scenario, progress: Callable[[float], None] | None = 
     # trajectory: Eq. 42 then turns with the programmed increment v_a T. With the actual one the
     # servo's axial lag after each reversal (the friction turns axial for ~50 ms) would flatten
     # the twist for ~0.2 s of every stroke (h'_W/h_W 92 % instead of 99.6 % at r/h 2).
-    position_control = not np.any(gains.stiffness)
+    programmed = not np.any(gains.stiffness) or c.screw_increment == "programmed"
     dz_command = gains.insertion_speed_m_s * period
 
     n_periods = int(max_time / period)
@@ -186,7 +186,7 @@ def run_scenario(scenario: Scenario, progress: Callable[[float], None] | None = 
                 f"at depth {depth * 1e3:.2f} mm"
             )
             break
-        dz_screw = dz_command if position_control else dz_actual
+        dz_screw = dz_command if programmed else dz_actual
         delta_p = controller.step(wrench, dz_screw if depth >= screw_start else 0.0)
         row[14:20] = delta_p * scale
         dq = joint_increment(kin, q_sp, delta_p)
