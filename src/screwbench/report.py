@@ -29,6 +29,7 @@ import numpy as np  # noqa: E402
 
 from screwbench import theory  # noqa: E402
 from screwbench.analysis import PAPER_TABLE5, grid_overrides  # noqa: E402
+from screwbench.errors import ConfigError  # noqa: E402
 from screwbench.sweeps import Job, run_jobs  # noqa: E402
 
 SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
@@ -547,6 +548,10 @@ def _headline(results: dict[str, Any], plan: Plan) -> dict[str, Any]:
 
 def build_report(out: Path, quick: bool = False, workers: int | None = None, progress=None) -> Path:
     """Run or reuse the families and write the report into `out`."""
+    if not (SCENARIOS / "table5.yaml").is_file():
+        raise ConfigError(
+            "report", f"the shipped scenarios are not at {SCENARIOS} (pip install -e)"
+        )
     start = time.perf_counter()
     plan = Plan.of(quick)
     results = run_families(out, plan, workers, progress)
