@@ -256,18 +256,12 @@ class Scenario:
         for name in ("random_tilt_deg", "random_offset_mm"):
             if getattr(self.misalignment, name) < 0:
                 raise ConfigError(f"misalignment.{name}", "must be >= 0 (a standard deviation)")
-        if fit.youngs_modulus_mpa is not None:
+        if fit.youngs_modulus_mpa is not None:  # the keys in units: before ElasticBore's SI
             _positive("interference.youngs_modulus_mpa", fit.youngs_modulus_mpa)
-        for name in ("density_kg_m3", "taper_length_mm", "ring_pitch_mm", "patch_mass_kg"):
+        for name in ("density_kg_m3", "taper_length_mm", "ring_pitch_mm"):
             _positive(f"interference.{name}", getattr(fit, name))
-        if not 0.0 <= fit.poisson_ratio < 0.5:
-            raise ConfigError(
-                "interference.poisson_ratio", f"must lie in [0, 0.5), got {fit.poisson_ratio}"
-            )
-        if fit.patches_per_ring < 6:
-            raise ConfigError("interference.patches_per_ring", "must be >= 6")
-        if fit.damping_ratio < 0:
-            raise ConfigError("interference.damping_ratio", "must be >= 0")
+        # The rest under the section's own keys (poisson_ratio, patches_per_ring, ...).
+        self._elastic_bore().validate("interference")
         if fit.taper_top_diameter_mm is not None and not (
             fit.taper_top_diameter_mm > self.cell.peg_diameter_mm
             and fit.taper_length_mm < self.cell.peg_length_mm
@@ -332,6 +326,18 @@ class Scenario:
         azimuth = float(math.atan2(tilt_vec[1], tilt_vec[0])) if tilt > 0 else azimuth
         return (float(offset[0]), float(offset[1])), tilt, azimuth
 
+    def _elastic_bore(self) -> ElasticBore:
+        """The `interference` section as the cell's elastic bore (SI)."""
+        fit = self.interference
+        return ElasticBore(
+            youngs_modulus_pa=fit.youngs_modulus_pa,
+            poisson_ratio=fit.poisson_ratio,
+            ring_pitch_m=fit.ring_pitch_mm * 1e-3,
+            patches_per_ring=fit.patches_per_ring,
+            patch_mass_kg=fit.patch_mass_kg,
+            damping_ratio=fit.damping_ratio,
+        )
+
     def _experiment_cell(self) -> dict[str, Any]:
         """The cell fields an experiment changes (fixture, elastic bore, taper)."""
         if self.experiment == "point_contact":
@@ -347,14 +353,7 @@ class Scenario:
             if fit.taper_top_diameter_mm is not None:
                 taper = (fit.taper_top_diameter_mm * 1e-3, fit.taper_length_mm * 1e-3)
             return {
-                "elastic": ElasticBore(
-                    youngs_modulus_pa=fit.youngs_modulus_pa,
-                    poisson_ratio=fit.poisson_ratio,
-                    ring_pitch_m=fit.ring_pitch_mm * 1e-3,
-                    patches_per_ring=fit.patches_per_ring,
-                    patch_mass_kg=fit.patch_mass_kg,
-                    damping_ratio=fit.damping_ratio,
-                ),
+                "elastic": self._elastic_bore(),
                 "peg_taper": taper,
                 "peg_density_kg_m3": fit.density_kg_m3,
             }
