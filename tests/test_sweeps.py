@@ -107,3 +107,12 @@ def test_bad_sweep_file_is_exit_2(tmp_path, capsys):
     assert len(err.splitlines()) == 1 and "random.cell.friction" in err
     with pytest.raises(SystemExit):
         main(["sweep"])
+
+
+@pytest.mark.parametrize("zero", [0, 0.0])
+def test_grid_r_over_h_zero_means_linear_however_written(zero):
+    from screwbench.analysis import grid_overrides
+
+    (name, overrides), (_, screw) = grid_overrides({"controller.r_over_h": [zero, 1.0]}, 1)
+    assert overrides == ["controller.strategy=linear", "run.seed=0"]
+    assert screw == ["controller.r_over_h=1.0", "controller.strategy=screw", "run.seed=0"]

@@ -256,9 +256,9 @@ def grid_overrides(grid: dict[str, list[Any]], repeats: int) -> list[tuple[str, 
         for rep in range(repeats):
             overrides = [f"{k}={v}" for k, v in zip(keys, values, strict=True)]
             point = dict(zip(keys, values, strict=True))
-            if point.get("controller.r_over_h") == 0:
+            if point.get("controller.r_over_h") == 0:  # 0 or 0.0 as written
+                overrides = [o for o in overrides if not o.startswith("controller.r_over_h=")]
                 overrides.append("controller.strategy=linear")
-                overrides.remove("controller.r_over_h=0")
             elif "controller.r_over_h" in point:
                 overrides.append("controller.strategy=screw")
             overrides.append(f"run.seed={rep}")
