@@ -113,11 +113,14 @@ def _summaries(rows: list[dict[str, Any]]) -> dict[str, dict[str, Any]]:
 
 def _family(
     scenario: Path,
-    jobs: list[Job],
+    grid: dict[str, list[Any]],
+    repeats: int,
     out: Path,
     workers: int | None,
     progress: Callable[[str], None] | None,
 ) -> dict[str, dict[str, Any]]:
+    """Run (or reuse) a grid of `scenario` (`analysis.grid_overrides`: r/h 0 is linear)."""
+    jobs = [Job(name, tuple(overrides)) for name, overrides in grid_overrides(grid, repeats)]
     rows = run_jobs(
         scenario,
         jobs,
@@ -131,18 +134,9 @@ def _family(
     return _summaries(rows)
 
 
-def _k_jobs(values: list[float]) -> list[Job]:
-    return [Job(f"k={k:g}", (f"controller.r_over_h={k}",)) for k in values]
-
-
-def _strategy_jobs(values: list[float]) -> list[Job]:
-    return [
-        Job(
-            "linear" if k == 0 else f"k={k:g}",
-            ("controller.strategy=linear",) if k == 0 else (f"controller.r_over_h={k}",),
-        )
-        for k in values
-    ]
+def _first(k: float) -> str:
+    """The run name of the first repeat at r/h = k (as `grid_overrides` names it)."""
+    return f"r_over_h={k}_rep0"
 
 
 def run_families(
@@ -153,48 +147,25 @@ def run_families(
 ) -> dict[str, Any]:
     """Run (or reuse) every family; return their summaries by family and run name."""
     runs = out / "runs"
+
+    def family(file: str, grid: dict[str, list[Any]], folder: str, repeats: int = 1):
+        return _family(SCENARIOS / file, grid, repeats, runs / folder, workers, progress)
+
+    k = "controller.r_over_h"
     results: dict[str, Any] = {
-        "table1": _family(
-            SCENARIOS / "point_contact.yaml",
-            _k_jobs(list(PAPER_TABLE1)),
-            runs / "table1",
-            workers,
-            progress,
-        )
-    }
-    results["table2"] = {
-        setting: _family(
-            SCENARIOS / file,
-            _k_jobs(list(paper)),
-            runs / f"table2_{file.removesuffix('.yaml')}",
-            workers,
-            progress,
-        )
-        for setting, (file, paper) in PAPER_TABLE2.items()
-    }
-    for family in ("taper", "straight"):
-        results[family] = _family(
-            SCENARIOS / f"interference_{family}.yaml",
-            _strategy_jobs(list(PAPER_TABLE4)),
-            runs / f"interference_{family}",
-            workers,
-            progress,
-        )
-    t5 = SCENARIOS / "table5.yaml"
-    grid = grid_overrides({"controller.r_over_h": TABLE5_R_OVER_H}, plan.table5_repeats)
-    results["table5"] = _family(
-        t5, [Job(n, tuple(o)) for n, o in grid], runs / "table5", workers, progress
-    )
-    speed = grid_overrides(
-        {
-            "controller.insertion_speed_mm_s": [0.5, 2.0],
-            "controller.r_over_h": TABLE5_R_OVER_H,
+        "table1": family("point_contact.yaml", {k: list(PAPER_TABLE1)}, "table1"),
+        "table2": {
+            setting: family(file, {k: list(paper)}, f"table2_{file.removesuffix('.yaml')}")
+            for setting, (file, paper) in PAPER_TABLE2.items()
         },
-        plan.speed_repeats,
-    )
-    results["speeds"] = _family(
-        t5, [Job(n, tuple(o)) for n, o in speed], runs / "speeds", workers, progress
-    )
+    }
+    for fit in ("taper", "straight"):
+        results[fit] = family(
+            f"interference_{fit}.yaml", {k: list(PAPER_TABLE4)}, f"interference_{fit}"
+        )
+    results["table5"] = family("table5.yaml", {k: TABLE5_R_OVER_H}, "table5", plan.table5_repeats)
+    speeds = {"controller.insertion_speed_mm_s": [0.5, 2.0], k: TABLE5_R_OVER_H}
+    results["speeds"] = family("table5.yaml", speeds, "speeds", plan.speed_repeats)
     return results
 
 
@@ -206,7 +177,7 @@ def _point_contact_rows(
 ) -> list[list[Any]]:
     rows = []
     for k, (p_mt, p_ma, p_k) in paper.items():
-        s = summaries[f"k={k:g}"]
+        s = summaries[_first(k)]
         rows.append(
             [
                 k,
@@ -247,8 +218,7 @@ POINT_HEADER = [
 def _table4_rows(results: dict[str, Any]) -> list[list[Any]]:
     rows = []
     for k, (p_mt, p_fa, p_hw, p_h) in PAPER_TABLE4.items():
-        name = "linear" if k == 0 else f"k={k:g}"
-        t, s = results["taper"][name], results["straight"][name]
+        t, s = results["taper"][_first(k)], results["straight"][_first(k)]
         rows.append(
             [
                 "linear" if k == 0 else k,
@@ -341,7 +311,7 @@ def _fig_point_contact(results: dict[str, Any], path: Path) -> None:
     """Fig. 14(b): mu_a and mu_t against r/h."""
     fig, ax = plt.subplots(figsize=(7, 4.2), dpi=110)
     k1 = list(PAPER_TABLE1)
-    sims = [results["table1"][f"k={k:g}"] for k in k1]
+    sims = [results["table1"][_first(k)] for k in k1]
     mu = sims[0]["scenario"]["cell"]["friction"]
     ks = np.linspace(0, 4.2, 200)
     ax.plot(ks, [theory.mu_axial(mu, k) for k in ks], "C0-", lw=1, label="mu_a, Eq. 9")
@@ -367,9 +337,10 @@ def _timeseries(run_dir: Path) -> np.ndarray:
 def _fig_interference(out: Path, path: Path) -> None:
     """Fig. 17: f_a = -F_z and M_t = |M_z| against depth, linear and two strokes (taper)."""
     fig, (ax_f, ax_m) = plt.subplots(2, 1, figsize=(7, 5.5), dpi=110, sharex=True)
-    for name, color in (("linear", "C0"), ("k=1", "C1"), ("k=4", "C2")):
-        table = _timeseries(out / "runs" / "interference_taper" / "runs" / name)
-        ax_f.plot(table[:, 1], -table[:, 10], color=color, lw=0.7, label=name.replace("k=", "r/h "))
+    for k, color in ((0.0, "C0"), (1.0, "C1"), (4.0, "C2")):
+        table = _timeseries(out / "runs" / "interference_taper" / "runs" / _first(k))
+        label = "linear" if k == 0 else f"r/h {k:g}"
+        ax_f.plot(table[:, 1], -table[:, 10], color=color, lw=0.7, label=label)
         ax_m.plot(table[:, 1], np.abs(table[:, 13]), color=color, lw=0.7)
     ax_f.set_ylabel("f_a = -F_z (N)")
     ax_m.set_ylabel("M_t = |M_z| (N m)")
@@ -390,7 +361,7 @@ def _fig_clearance(out: Path, path: Path) -> None:
     folder = out / "runs" / "table5" / "runs"
     contact = 0.0
     for k, color in zip(TABLE5_R_OVER_H, ("k", "C0", "C1", "C2", "C3"), strict=True):
-        table = _timeseries(folder / f"r_over_h={k}_rep0")
+        table = _timeseries(folder / _first(k))
         label = "linear" if k == 0 else f"screw r/h {k:g}"
         ax.plot(table[:, 1], table[:, 10], color=color, lw=0.6, label=label)
         if k == 0:  # large contact from where the linear push first exceeds 1 N
