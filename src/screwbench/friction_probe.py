@@ -77,6 +77,16 @@ def _angle(travel_m: float, rad_per_m: float, motion_step_m: float | None) -> fl
     return rad_per_m * (phase if phase <= motion_step_m else 2 * motion_step_m - phase)
 
 
+def ramped_travel(t: float, speed: float, ramp_s: float) -> float:
+    """Distance covered after time t at `speed`, the speed ramped up linearly over `ramp_s`
+    (a step in speed would shake a pressed peg off its wall)."""
+    if t <= 0.0:
+        return 0.0
+    if t < ramp_s:
+        return 0.5 * speed * t * t / ramp_s
+    return speed * (t - 0.5 * ramp_s)
+
+
 def press_against_wall(
     cell: Cell, data: mujoco.MjData, normal_force_n: float, depth_m: float
 ) -> np.ndarray:
@@ -161,27 +171,14 @@ def screw_slide(
     spin = speed_m_s * r_over_h / r  # w = v_a / h, h = r / k
     duration = slide_m / speed_m_s + ramp_s / 2
 
-    def travel(t: float) -> float:
-        """Axial travel (m) at time t of a speed ramped linearly over ramp_s."""
-        if t < ramp_s:
-            return 0.5 * speed_m_s * t * t / ramp_s
-        return speed_m_s * (t - 0.5 * ramp_s)
-
     updates = int(round(duration / (substeps * m.opt.timestep)))
     samples = []
     q = data.ctrl[cell.actuator_ids].copy()
     twist = np.zeros(6)
     for k in range(1, updates + 1):
-        t = k * substeps * m.opt.timestep
-        q = cell.kinematics.solve_ik(
-            _screw_pose(
-                cell,
-                depth_m + travel(t),
-                _angle(travel(t), spin / speed_m_s, motion_step_m),
-                offset,
-            ),
-            q,
-        )
+        travel = ramped_travel(k * substeps * m.opt.timestep, speed_m_s, ramp_s)
+        angle = _angle(travel, spin / speed_m_s, motion_step_m)
+        q = cell.kinematics.solve_ik(_screw_pose(cell, depth_m + travel, angle, offset), q)
         data.ctrl[cell.actuator_ids] = q
         for _ in range(substeps):
             mujoco.mj_step(m, data)

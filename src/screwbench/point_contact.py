@@ -33,7 +33,7 @@ import numpy as np
 from screwbench import theory
 from screwbench.cell import build_cell
 from screwbench.cell_probe import place_tool
-from screwbench.friction_probe import press_offset, rotation_matrix
+from screwbench.friction_probe import press_offset, ramped_travel, rotation_matrix
 from screwbench.scenario import Scenario
 from screwbench.simulation import COLUMNS, HEALTH_EVERY, RunResult, health_check
 
@@ -98,14 +98,6 @@ def run_point_contact(
         )
         return T
 
-    def travel(t: float, speed: float) -> float:
-        """Distance after t of a speed ramped up over RAMP_S."""
-        if t <= 0.0:
-            return 0.0
-        if t < RAMP_S:
-            return 0.5 * speed * t * t / RAMP_S
-        return speed * (t - 0.5 * RAMP_S)
-
     t_lin, t_screw = pc.settle_s, pc.settle_s + stage_s
     t_end = t_screw + stage_s
     n_periods = int(round(t_end / period))
@@ -119,8 +111,8 @@ def run_point_contact(
     v_slide = v_a * math.cos(beta)  # Eq. 11
     for i in range(n_periods):
         t = (i + 1) * period
-        slide = travel(t - t_lin, v_slide)
-        angle = spin * travel(t - t_screw, 1.0)
+        slide = ramped_travel(t - t_lin, v_slide, RAMP_S)
+        angle = spin * ramped_travel(t - t_screw, 1.0, RAMP_S)
         q_sp = kin.solve_ik(pose(slide, angle, min(1.0, t / (2 * RAMP_S))), q_sp)
         data.ctrl[cell.actuator_ids] = q_sp
         mujoco.mj_step(m, data, nstep=substeps)
