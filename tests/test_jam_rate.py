@@ -1,7 +1,8 @@
-"""Jam-rate study (slow): screw insertion jams no more often than linear at any misalignment.
+"""Jam rates: screw insertion jams no more often than linear at any misalignment (Section III).
 
-scenarios/jam_rate.yaml: 100 seeded draws of hole tilt (0.1-1.5 deg), its azimuth and friction
-(0.15 +- 0.02), each inserted linearly and with the screw (r/h = 1): 200 runs.
+scenarios/jam_rate.yaml: 150 seeded draws of hole tilt (0.2-2.6 deg), its azimuth and friction
+(0.15 +- 0.02), each inserted linearly and with the driven screw (r/h = 1), at the jam study's
+rotational compliance (docs/jamming.md). The full study is slow; one draw runs by default.
 """
 
 from pathlib import Path
@@ -10,32 +11,69 @@ import numpy as np
 import pytest
 
 from screwbench import theory
+from screwbench.scenario import load_scenario
+from screwbench.simulation import run_scenario
 from screwbench.sweeps import load_sweep_file, random_jobs, run_jobs, success_rates
 
 SWEEP = Path(__file__).parents[1] / "scenarios" / "jam_rate.yaml"
+PEG_RADIUS_M = 14.98e-3
+# r/h = 1 is below Eq. 32's 1.02 for k_f = 0.7: the scenario says so, as it should.
+pytestmark = pytest.mark.filterwarnings("ignore:.*Eq. 32:UserWarning")
+
+
+def _quadrangle(row: dict) -> theory.JammingQuadrangle:
+    """Eq. 21-25 for a run: mu for linear, Eq. 9's mu_a for the screw, l = the tip's depth."""
+    mu = row["cell.friction"] if "cell.friction" in row else row["scenario"]["cell"]["friction"]
+    mu_eff = theory.mu_axial(mu, row["r_over_h"]) if row["strategy"] == "screw" else mu
+    return theory.JammingQuadrangle(mu_eff, 1e-3 * row["jam_depth_from_mouth_mm"], PEG_RADIUS_M)
+
+
+def test_a_tilt_that_jams_linear_insertion_is_inserted_by_the_driven_screw():
+    """1.4 deg of hole tilt: linear and Eq. 42 on the achieved dz both stall at the entry wedge
+    (~1.5 mm); the screw that the arm keeps turning slides through to 30 mm, inside the
+    sensor's range, and its window wrench lies inside the screw quadrangle (Eq. 9 mu_a) though
+    beyond the linear one's top edge (Whitney's two-point contact rides on the edge)."""
+    spec = load_sweep_file(SWEEP)
+    draw = [
+        "misalignment.hole_tilt_deg=1.4",
+        "misalignment.hole_tilt_azimuth_deg=40",
+        "cell.friction=0.15",
+    ]
+    results = {
+        name: run_scenario(load_scenario(spec.scenario, spec.overrides + draw + extra))
+        for name, extra in spec.strategies.items()
+    }
+    for name in ("linear", "eq42_actual"):
+        r = results[name]
+        assert r.status == "jammed" and r.summary["depth_reached_mm"] < 3.0, (name, r.reason)
+    screw = results["screw"]
+    assert screw.status == "inserted", screw.reason
+    assert screw.summary["max_abs_mz_nm"] < 0.8 * 15.0  # sensor range 15 N m
+    point = screw.summary["jamming_point"]
+    row = {
+        "scenario": screw.summary["scenario"],
+        "strategy": "screw",
+        "r_over_h": 1.0,
+        "jam_depth_from_mouth_mm": point["depth_from_mouth_mm"],
+    }
+    xy = point["fx_over_fz"], point["my_over_rfz"]
+    assert _quadrangle(row).contains(*xy)
+    assert not _quadrangle({**row, "strategy": "linear"}).contains(*xy)
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(
-    strict=True,
-    reason="measured (200 runs, jammed = under 10 % of v_a for 2 s): 33 vs 33 inserted, screw "
-    "38 % vs linear 54 % at 0.5-0.7 deg, ahead at 0.3-0.5 and 0.9-1.1 deg; both stall at the "
-    "same entry wedges and Eq. 42 stops turning with the insertion; 1 of 33 inserted linear "
-    "runs sits 4 % beyond lambda of the exact quadrangle, all screw runs inside (docs/jamming.md)",
-)
 def test_screw_success_rate_is_at_least_linear_and_points_sit_in_the_quadrangle(tmp_path):
     spec = load_sweep_file(SWEEP)
-    rows = run_jobs(spec.scenario, random_jobs(spec), tmp_path, write_runs=False)
+    jobs = [j for j in random_jobs(spec) if j.params["variant"] in ("linear", "screw")]
+    rows = run_jobs(spec.scenario, jobs, tmp_path, write_runs=False)
     assert len(rows) >= 200 and not [r for r in rows if r["status"] == "failed"]
-    key = spec.levels["key"]
-    rates = success_rates(rows, key, np.asarray(spec.levels["edges"]))
+    rates = success_rates(rows, spec.levels["key"], np.asarray(spec.levels["edges"]))
+    ahead = 0
     for lin, scr in zip(rates["linear"], rates["screw"], strict=True):
         assert scr["success_rate"] >= lin["success_rate"], (lin, scr)
+        ahead += scr["success_rate"] > lin["success_rate"]
+    assert ahead >= 2  # and strictly ahead where linear starts to jam
     # Every inserted run's window wrench lies inside its jamming quadrangle (Eq. 21-25).
     for r in rows:
-        if r["status"] != "inserted":
-            continue
-        mu = r["cell.friction"]
-        mu_eff = theory.mu_axial(mu, r["r_over_h"]) if r["strategy"] == "screw" else mu
-        quad = theory.JammingQuadrangle(mu_eff, 1e-3 * r["jam_depth_from_mouth_mm"], 14.98e-3)
-        assert quad.contains(r["jam_fx_over_fz"], r["jam_my_over_rfz"]), r["name"]
+        if r["status"] == "inserted":
+            assert _quadrangle(r).contains(r["jam_fx_over_fz"], r["jam_my_over_rfz"]), r["name"]

@@ -12,7 +12,7 @@ from screwbench.scenario import Scenario, load_scenario, scenario_from_dict
 SCENARIOS = Path(__file__).resolve().parents[1] / "scenarios"
 
 
-SWEEP_FILES = {"jam_rate.yaml", "jam_rate_programmed.yaml"}
+SWEEP_FILES = {"jam_rate.yaml", "jam_rate_table5.yaml"}
 
 
 @pytest.mark.parametrize(

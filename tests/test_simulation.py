@@ -100,6 +100,7 @@ def test_summary_has_the_contract_keys(linear_summary):
         "mean_abs_fx_window_n",
         "mean_abs_fy_window_n",
         "max_abs_force_n",
+        "max_abs_mz_nm",
         "max_penetration_mm",
         "insertion_speed_mm_s",
         "sim_time_s",

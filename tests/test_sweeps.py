@@ -80,12 +80,16 @@ def test_random_jobs_are_seeded_and_the_cli_reports_success_rates(tmp_path):
     sweep_file.write_text(
         f"scenario: {SCENARIO}\n"
         "samples: 2\nseed: 7\n"
+        "set: [run.depth_mm=3, 'run.window_mm=[1,3]']\n"
         "strategies:\n"
-        "  linear: [controller.strategy=linear, run.depth_mm=3, 'run.window_mm=[1,3]']\n"
+        "  linear: [controller.strategy=linear]\n"
         "random:\n  misalignment.hole_tilt_deg: {uniform: [0.1, 0.3]}\n"
     )
     spec = sweeps.load_sweep_file(sweep_file)
     a, b = sweeps.random_jobs(spec), sweeps.random_jobs(spec)
+    # `set` reaches every job, before the draw and the strategy's own overrides.
+    assert all(j.overrides[:2] == ("run.depth_mm=3", "run.window_mm=[1,3]") for j in a)
+    assert a[0].overrides[-1] == "controller.strategy=linear"
     assert (
         a == b
         and a[0].params["misalignment.hole_tilt_deg"] != a[1].params["misalignment.hole_tilt_deg"]
@@ -105,6 +109,10 @@ def test_bad_sweep_file_is_exit_2(tmp_path, capsys):
     assert main(["sweep", str(bad)]) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and "random.cell.friction" in err
+    bad.write_text(f"scenario: {SCENARIO}\nset: run.depth_mm=3\nrandom: {{}}\n")
+    assert main(["sweep", str(bad)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and ": set" in err and "KEY.PATH=VALUE" in err
     with pytest.raises(SystemExit):
         main(["sweep"])
 

@@ -176,6 +176,7 @@ def _summary(
         "mu_t_theory": theory.mu_tangential(mu, k, edge_angle_rad=beta),
         "sim_time_s": float(t[-1]) if len(t) else 0.0,
         "max_abs_force_n": float(np.abs(table[:, 8:11]).max()) if len(table) else 0.0,
+        "max_abs_mz_nm": float(np.abs(table[:, 13]).max()) if len(table) else 0.0,
         "max_penetration_mm": float(table[:, 20].max()) if len(table) else 0.0,
         "mu_a": None,
         "mu_t": None,

@@ -279,6 +279,7 @@ def summarize(
         "mean_abs_fy_window_n": mean("fy_n", True),
         "mean_abs_mz_window_nm": mean("mz_nm", True),
         "max_abs_force_n": float(np.abs(forces).max()) if len(forces) else 0.0,
+        "max_abs_mz_nm": float(np.abs(table[:, col["mz_nm"]]).max()) if len(table) else 0.0,
         "max_penetration_mm": float(table[:, col["penetration_mm"]].max()) if len(table) else 0.0,
         "insertion_speed_mm_s": speed,
         "sim_time_s": sim_time,

@@ -38,6 +38,7 @@ ROW_FIELDS = (
     "mean_abs_fx_window_n",
     "mean_abs_fy_window_n",
     "max_abs_force_n",
+    "max_abs_mz_nm",
     "max_penetration_mm",
     "insertion_speed_mm_s",
     "sim_time_s",
@@ -259,6 +260,7 @@ class SweepFile:
     random: dict[str, dict[str, list[float]]]
     strategies: dict[str, list[str]]
     levels: dict[str, Any] | None
+    overrides: list[str] = field(default_factory=list)
 
 
 def load_sweep_file(path: str | Path) -> SweepFile:
@@ -269,6 +271,7 @@ def load_sweep_file(path: str | Path) -> SweepFile:
         scenario: table5.yaml          # relative to this file
         samples: 100                   # random draws (each run with every strategy)
         seed: 0
+        set: [controller.motion_step_mm=0.5]   # overrides for every run (optional)
         strategies:                    # name -> overrides
           linear: [controller.strategy=linear]
           screw: [controller.strategy=screw, controller.r_over_h=1]
@@ -284,7 +287,7 @@ def load_sweep_file(path: str | Path) -> SweepFile:
         tree = yaml.safe_load(path.read_text()) or {}
     except (OSError, yaml.YAMLError) as exc:
         raise ConfigError(str(path), f"cannot read sweep file ({type(exc).__name__})") from None
-    known = {"scenario", "samples", "seed", "random", "strategies", "levels"}
+    known = {"scenario", "samples", "seed", "set", "random", "strategies", "levels"}
     for key in tree:
         if key not in known:
             raise ConfigError(f"{path}: {key}", f"unknown key; one of {sorted(known)}")
@@ -301,6 +304,10 @@ def load_sweep_file(path: str | Path) -> SweepFile:
         if not (isinstance(args, list) and len(args) == 2):
             raise ConfigError(f"{path}: random.{key}", "needs two numbers")
     strategies = tree.get("strategies") or {"linear": ["controller.strategy=linear"]}
+    common = tree.get("set") or []
+    for name, items in [("set", common)] + [(f"strategies.{k}", v) for k, v in strategies.items()]:
+        if not (isinstance(items, list) and all(isinstance(o, str) and "=" in o for o in items)):
+            raise ConfigError(f"{path}: {name}", "must be a list of KEY.PATH=VALUE overrides")
     return SweepFile(
         scenario=(path.parent / tree["scenario"]).resolve(),
         samples=samples,
@@ -308,6 +315,7 @@ def load_sweep_file(path: str | Path) -> SweepFile:
         random=random,
         strategies={k: list(v) for k, v in strategies.items()},
         levels=tree.get("levels"),
+        overrides=list(common),
     )
 
 
@@ -324,7 +332,7 @@ def random_jobs(sweep: SweepFile) -> list[Job]:
             ((kind, (a, b)),) = spec.items()
             value = rng.uniform(a, b) if kind == "uniform" else rng.normal(a, b)
             draw[key] = float(f"{value:.6g}")
-        overrides = [f"{k}={v}" for k, v in draw.items()] + [f"run.seed={i}"]
+        overrides = sweep.overrides + [f"{k}={v}" for k, v in draw.items()] + [f"run.seed={i}"]
         for name, extra in sweep.strategies.items():
             params = {"sample": i, "variant": name, **draw}
             jobs.append(Job(f"{name}_{i:05d}", tuple(overrides + extra), params))
