@@ -21,16 +21,14 @@ PEG_RADIUS_M = 14.98e-3
 pytestmark = pytest.mark.filterwarnings("ignore:.*Eq. 32:UserWarning")
 
 
-def _quadrangle(row: dict) -> theory.JammingQuadrangle:
-    """Eq. 21-25 for a run: mu for linear, Eq. 9's mu_a for the screw, l = the tip's depth."""
-    mu = row["cell.friction"] if "cell.friction" in row else row["scenario"]["cell"]["friction"]
-    mu_eff = theory.mu_axial(mu, row["r_over_h"]) if row["strategy"] == "screw" else mu
-    return theory.JammingQuadrangle(mu_eff, 1e-3 * row["jam_depth_from_mouth_mm"], PEG_RADIUS_M)
+def _quadrangles(mu: float, depth_mm: float) -> tuple:
+    """(linear, screw at r/h = 1) quadrangles of Eq. 21-25 at the tip's depth below the mouth."""
+    return theory.jamming_quadrangles(mu, 1e-3 * depth_mm, PEG_RADIUS_M, 1.0)
 
 
 def test_a_tilt_that_jams_linear_insertion_is_inserted_by_the_driven_screw():
     """1.4 deg of hole tilt: linear and Eq. 42 on the achieved dz both stall at the entry wedge
-    (~1.5 mm); the screw that the arm keeps turning slides through to 30 mm, inside the
+    (~1.7 mm); the screw that the arm keeps turning slides through to 30 mm, inside the
     sensor's range, and its window wrench lies inside the screw quadrangle (Eq. 9 mu_a) though
     beyond the linear one's top edge (Whitney's two-point contact rides on the edge)."""
     spec = load_sweep_file(SWEEP)
@@ -50,15 +48,9 @@ def test_a_tilt_that_jams_linear_insertion_is_inserted_by_the_driven_screw():
     assert screw.status == "inserted", screw.reason
     assert screw.summary["max_abs_mz_nm"] < 0.8 * 15.0  # sensor range 15 N m
     point = screw.summary["jamming_point"]
-    row = {
-        "scenario": screw.summary["scenario"],
-        "strategy": "screw",
-        "r_over_h": 1.0,
-        "jam_depth_from_mouth_mm": point["depth_from_mouth_mm"],
-    }
+    linear_quad, screw_quad = _quadrangles(0.15, point["depth_from_mouth_mm"])
     xy = point["fx_over_fz"], point["my_over_rfz"]
-    assert _quadrangle(row).contains(*xy)
-    assert not _quadrangle({**row, "strategy": "linear"}).contains(*xy)
+    assert screw_quad.contains(*xy) and not linear_quad.contains(*xy)
 
 
 @pytest.mark.slow
@@ -76,4 +68,6 @@ def test_screw_success_rate_is_at_least_linear_and_points_sit_in_the_quadrangle(
     # Every inserted run's window wrench lies inside its jamming quadrangle (Eq. 21-25).
     for r in rows:
         if r["status"] == "inserted":
-            assert _quadrangle(r).contains(r["jam_fx_over_fz"], r["jam_my_over_rfz"]), r["name"]
+            linear_quad, screw_quad = _quadrangles(r["cell.friction"], r["jam_depth_from_mouth_mm"])
+            quad = screw_quad if r["strategy"] == "screw" else linear_quad
+            assert quad.contains(r["jam_fx_over_fz"], r["jam_my_over_rfz"]), r["name"]
