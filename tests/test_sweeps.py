@@ -1,9 +1,11 @@
 """Sweeps: process pool vs Dask give the same rows, resume skips finished runs, a crash is a row."""
 
 import json
+import math
 import os
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from screwbench import sweeps
@@ -124,3 +126,25 @@ def test_grid_r_over_h_zero_means_linear_however_written(zero):
     (name, overrides), (_, screw) = grid_overrides({"controller.r_over_h": [zero, 1.0]}, 1)
     assert overrides == ["controller.strategy=linear", "run.seed=0"]
     assert screw == ["controller.r_over_h=1.0", "controller.strategy=screw", "run.seed=0"]
+
+
+def test_success_rates_carry_the_wilson_interval():
+    """8 of 26 inserted: the 95 % Wilson interval in closed form, (p + z^2/2n +- z sqrt(p(1-p)/n
+    + z^2/4n^2)) / (1 + z^2/n), z = 1.95996; 0 of n has a lower bound of exactly 0."""
+    rows = [
+        {
+            "variant": "v",
+            "x": 0.5,
+            "status": "inserted" if i < 8 else "jammed",
+            "depth_reached_mm": 1.0,
+            "mean_fz_window_n": None,
+        }
+        for i in range(26)
+    ] + [{"variant": "v", "x": 1.5, "status": "jammed", "depth_reached_mm": 1.0}] * 5
+    low_bin, high_bin = sweeps.success_rates(rows, "x", np.array([0.0, 1.0, 2.0]))["v"]
+    n, p, z = 26, 8 / 26, 1.959963985
+    centre, half = p + z**2 / (2 * n), z * math.sqrt(p * (1 - p) / n + z**2 / (4 * n**2))
+    expected = [(centre - half) / (1 + z**2 / n), (centre + half) / (1 + z**2 / n)]
+    assert low_bin["success_rate"] == pytest.approx(p)
+    assert low_bin["ci95"] == pytest.approx(expected, rel=1e-6)
+    assert high_bin["ci95"][0] == 0.0 and 0.4 < high_bin["ci95"][1] < 0.5  # 0 of 5

@@ -215,7 +215,9 @@ def _random_sweep(args: argparse.Namespace) -> int:
     print(f"success rate by {key}:")
     for variant, bins in rates.items():
         cells = ", ".join(
-            f"[{b['lo']:.3g}, {b['hi']:.3g}): {b['success_rate']:.0%} of {b['runs']}" for b in bins
+            f"[{b['lo']:.3g}, {b['hi']:.3g}): {b['success_rate']:.0%} of {b['runs']}"
+            f" ({b['ci95'][0]:.0%}-{b['ci95'][1]:.0%})"
+            for b in bins
         )
         print(f"  {variant:8s} {cells}")
     print(f"  results: {out}/results.csv, {out}/results.parquet, {out}/success_rate.png")
@@ -229,11 +231,18 @@ def _plot_success(rates: dict, key: str, path: Path) -> None:
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(6.4, 4.0))
-    for variant, bins in rates.items():
-        mid = [0.5 * (b["lo"] + b["hi"]) for b in bins]
-        ax.plot(mid, [100 * b["success_rate"] for b in bins], "o-", label=variant)
+    width = min(b["hi"] - b["lo"] for bins in rates.values() for b in bins)
+    for i, (variant, bins) in enumerate(rates.items()):
+        # Variants side by side within each bin, so their intervals do not hide each other.
+        shift = (i - 0.5 * (len(rates) - 1)) * 0.08 * width
+        mid = np.array([0.5 * (b["lo"] + b["hi"]) + shift for b in bins])
+        rate = np.array([100 * b["success_rate"] for b in bins])
+        ci = 100 * np.array([b["ci95"] for b in bins]).T
+        ax.errorbar(
+            mid, rate, yerr=[rate - ci[0], ci[1] - rate], fmt="o-", capsize=3, label=variant
+        )
     ax.set_xlabel(key)
-    ax.set_ylabel("inserted (%)")
+    ax.set_ylabel("inserted (%), 95 % Wilson interval")
     ax.set_ylim(-5, 105)
     ax.grid(alpha=0.3)
     ax.legend()

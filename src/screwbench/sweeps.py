@@ -342,7 +342,10 @@ def random_jobs(sweep: SweepFile) -> list[Job]:
 def success_rates(
     rows: list[dict[str, Any]], key: str, edges: np.ndarray
 ) -> dict[str, list[dict[str, Any]]]:
-    """Per variant and bin of `key`: runs, success rate (status inserted), mean depth, mean F_z."""
+    """Per variant and bin of `key`: runs, success rate (status inserted) with its 95 % Wilson
+    interval (`ci95`, scipy's binomtest), mean depth, mean F_z of the inserted runs."""
+    from scipy.stats import binomtest
+
     out: dict[str, list[dict[str, Any]]] = {}
     for variant in sorted({r["variant"] for r in rows}):
         bins = []
@@ -350,12 +353,14 @@ def success_rates(
             sel = [r for r in rows if r["variant"] == variant and lo <= r[key] < hi]
             ok = [r for r in sel if r["status"] == "inserted"]
             fz = [r["mean_fz_window_n"] for r in ok if r.get("mean_fz_window_n") is not None]
+            ci = binomtest(len(ok), len(sel)).proportion_ci(method="wilson") if sel else None
             bins.append(
                 {
                     "lo": float(lo),
                     "hi": float(hi),
                     "runs": len(sel),
                     "success_rate": len(ok) / len(sel) if sel else math.nan,
+                    "ci95": [float(ci.low), float(ci.high)] if ci else [math.nan, math.nan],
                     "mean_depth_mm": float(np.mean([r["depth_reached_mm"] or 0 for r in sel]))
                     if sel
                     else math.nan,
