@@ -9,6 +9,7 @@ applied to the YAML tree before validation, so they are checked like the file it
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 import types
 import typing
@@ -382,19 +383,32 @@ def _plain(value: Any) -> Any:
     return value
 
 
+def _safe_load(text: str) -> Any:
+    """yaml.safe_load with libyaml's parser when PyYAML has it (~10x faster, same results)."""
+    return yaml.load(text, Loader=getattr(yaml, "CSafeLoader", yaml.SafeLoader))
+
+
+@functools.cache
+def _type_hints(cls: type) -> dict[str, Any]:
+    """The resolved annotations of a section's fields, in field order (resolving them is slow:
+    a 450-run sweep validates 450 scenarios before it starts)."""
+    hints = typing.get_type_hints(cls)
+    return {f.name: hints[f.name] for f in dataclasses.fields(cls)}
+
+
 def _convert(tp: Any, value: Any, path: str) -> Any:
     """`value` checked against (and converted to) the annotation `tp`."""
     origin = typing.get_origin(tp)
     if dataclasses.is_dataclass(tp):
         if not isinstance(value, dict):
             raise ConfigError(path or "<root>", f"must be a mapping, got {type(value).__name__}")
-        fields = {f.name: f for f in dataclasses.fields(tp)}
+        hints = _type_hints(tp)
         kwargs = {}
         for key, item in value.items():
             sub = f"{path}.{key}" if path else str(key)
-            if key not in fields:
-                raise ConfigError(sub, f"unknown key (expected one of {', '.join(fields)})")
-            kwargs[key] = _convert(typing.get_type_hints(tp)[key], item, sub)
+            if key not in hints:
+                raise ConfigError(sub, f"unknown key (expected one of {', '.join(hints)})")
+            kwargs[key] = _convert(hints[key], item, sub)
         return tp(**kwargs)
     if origin is Literal:
         choices = typing.get_args(tp)
@@ -443,7 +457,7 @@ def apply_override(tree: dict[str, Any], assignment: str) -> None:
         if not isinstance(node, dict):
             raise ConfigError(key, "is not a section")
     try:
-        node[parts[-1]] = yaml.safe_load(raw)
+        node[parts[-1]] = _safe_load(raw)
     except yaml.YAMLError as exc:
         raise ConfigError(key, f"value is not valid YAML: {raw!r}") from exc
 
@@ -523,7 +537,7 @@ def load_scenario(path: str | Path, overrides: list[str] | None = None) -> Scena
     """
     path = Path(path)
     try:
-        tree = yaml.safe_load(path.read_text())
+        tree = _safe_load(path.read_text())
     except FileNotFoundError:
         raise ScenarioFileError(path, ConfigError("<file>", "not found")) from None
     except yaml.YAMLError as exc:
