@@ -13,7 +13,7 @@ import pytest
 from screwbench import theory
 from screwbench.scenario import load_scenario
 from screwbench.simulation import run_scenario
-from screwbench.sweeps import load_sweep_file, random_jobs, run_jobs, success_rates
+from screwbench.sweeps import Job, load_sweep_file, random_jobs, run_jobs, success_rates
 
 SWEEP = Path(__file__).parents[1] / "scenarios" / "jam_rate.yaml"
 PEG_RADIUS_M = 14.98e-3
@@ -71,3 +71,36 @@ def test_screw_success_rate_is_at_least_linear_and_points_sit_in_the_quadrangle(
             linear_quad, screw_quad = _quadrangles(r["cell.friction"], r["jam_depth_from_mouth_mm"])
             quad = screw_quad if r["strategy"] == "screw" else linear_quad
             assert quad.contains(r["jam_fx_over_fz"], r["jam_my_over_rfz"]), r["name"]
+
+
+@pytest.mark.slow
+def test_the_jam_boundary_moves_out_with_r_over_h(tmp_path):
+    """One azimuth (40 deg), mu = 0.15, hole tilt 0.8-3.0 deg in 0.2 deg steps: the largest tilt
+    inserted grows with r/h, as mu / mu_a = sqrt(1 + (r/h)^2) of Eq. 9 does (measured: 1.2,
+    1.4, 1.6, 2.2 deg for linear, r/h 0.5, 1, 2), and every tilt below it inserts too."""
+    spec = load_sweep_file(SWEEP)
+    tilts = np.round(np.arange(0.8, 3.01, 0.2), 2)
+    draw = ["misalignment.hole_tilt_azimuth_deg=40", "cell.friction=0.15"]
+    jobs = []
+    for k in (0.0, 0.5, 1.0, 2.0):
+        strategy = (
+            ["controller.strategy=linear"]
+            if k == 0
+            else [
+                "controller.strategy=screw",
+                f"controller.r_over_h={k}",
+                "controller.screw_increment=programmed",
+            ]
+        )
+        for tilt in tilts:
+            overrides = spec.overrides + draw + [f"misalignment.hole_tilt_deg={tilt}"] + strategy
+            jobs.append(Job(f"k{k}_tilt{tilt}", tuple(overrides), {"k": k, "tilt": tilt}))
+    rows = run_jobs(spec.scenario, jobs, tmp_path, write_runs=False)
+    boundary = {}
+    for k in (0.0, 0.5, 1.0, 2.0):
+        own = sorted((r for r in rows if r["k"] == k), key=lambda r: r["tilt"])
+        inserted = [r["status"] == "inserted" for r in own]
+        n = inserted.index(False) if False in inserted else len(inserted)
+        assert not any(inserted[n:]), (k, inserted)  # no insertion above the first jam
+        boundary[k] = tilts[n - 1] if n else 0.0
+    assert boundary[0.0] < boundary[0.5] < boundary[1.0] < boundary[2.0], boundary
