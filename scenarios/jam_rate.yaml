@@ -1,7 +1,8 @@
-# Jam-rate study (issue: jamming analysis): linear vs screw over randomised hole tilt, azimuth
-# and friction. Run with:  screwbench sweep scenarios/jam_rate.yaml [--workers N | --dask-local N]
-# Each sample draws a hole tilt, its azimuth and a friction coefficient (seeded by seed and the
-# sample index), and runs once per strategy with the same draw.
+# Jam-rate study (issue: jamming analysis): linear vs screw over randomised hole tilt, azimuth,
+# position and friction. Run with:
+#   screwbench sweep scenarios/jam_rate.yaml [--workers N | --dask-local N]
+# Each sample draws a hole tilt, its azimuth, a hole offset and a friction coefficient (seeded
+# by seed and the sample index), and runs once per strategy with the same draw.
 #
 # Two choices make this a test of the paper's Section III claim (docs/jamming.md):
 # - The rotational admittance turns the peg into line 10x faster than Table 5's (k_theta 0.03
@@ -23,6 +24,8 @@ random:
   misalignment.hole_tilt_deg: {uniform: [0.2, 2.6]}
   misalignment.hole_tilt_azimuth_deg: {uniform: [0, 360]}
   cell.friction: {normal: [0.15, 0.02]}
+  # the hole's position error (mm, each axis), taken up by the 1 mm chamfer
+  misalignment.hole_offset_mm: [{normal: [0, 0.15]}, {normal: [0, 0.15]}]
 levels:
   key: misalignment.hole_tilt_deg
   edges: [0.2, 0.6, 1.0, 1.4, 1.8, 2.2, 2.6]

@@ -1,8 +1,9 @@
 """Jam rates: screw insertion jams no more often than linear at any misalignment (Section III).
 
-scenarios/jam_rate.yaml: 150 seeded draws of hole tilt (0.2-2.6 deg), its azimuth and friction
-(0.15 +- 0.02), each inserted linearly and with the driven screw (r/h = 1), at the jam study's
-rotational compliance (docs/jamming.md). The full study is slow; one draw runs by default.
+scenarios/jam_rate.yaml: 150 seeded draws of hole tilt (0.2-2.6 deg), its azimuth, the hole's
+position (0.15 mm sd per axis) and friction (0.15 +- 0.02), each inserted linearly and with the
+driven screw (r/h = 1), at the jam study's rotational compliance (docs/jamming.md). The full
+study is slow; one draw runs by default.
 """
 
 from pathlib import Path

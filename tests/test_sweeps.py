@@ -86,12 +86,20 @@ def test_random_jobs_are_seeded_and_the_cli_reports_success_rates(tmp_path):
         "strategies:\n"
         "  linear: [controller.strategy=linear]\n"
         "random:\n  misalignment.hole_tilt_deg: {uniform: [0.1, 0.3]}\n"
+        "  misalignment.hole_offset_mm: [{normal: [0, 0.1]}, {uniform: [0.2, 0.3]}]\n"
     )
     spec = sweeps.load_sweep_file(sweep_file)
     a, b = sweeps.random_jobs(spec), sweeps.random_jobs(spec)
     # `set` reaches every job, before the draw and the strategy's own overrides.
     assert all(j.overrides[:2] == ("run.depth_mm=3", "run.window_mm=[1,3]") for j in a)
     assert a[0].overrides[-1] == "controller.strategy=linear"
+    # A vector key is drawn per component, set as a list, and tabled as key[0], key[1].
+    (offset,) = [o for o in a[0].overrides if o.startswith("misalignment.hole_offset_mm=")]
+    x, y = (
+        a[0].params["misalignment.hole_offset_mm[0]"],
+        a[0].params["misalignment.hole_offset_mm[1]"],
+    )
+    assert offset == f"misalignment.hole_offset_mm={[x, y]}" and 0.2 <= y <= 0.3
     assert (
         a == b
         and a[0].params["misalignment.hole_tilt_deg"] != a[1].params["misalignment.hole_tilt_deg"]

@@ -203,7 +203,8 @@ def _random_sweep(args: argparse.Namespace) -> int:
     )
     close()
     levels = spec.levels or {}
-    key = levels.get("key") or (next(iter(spec.random)) if spec.random else None)
+    scalars = (k for k, v in spec.random.items() if not isinstance(v, list))
+    key = levels.get("key") or next(scalars, None)
     if key is None:
         print(f"  results: {out}/results.csv, {out}/results.parquet")
         return 0

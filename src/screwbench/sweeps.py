@@ -257,7 +257,7 @@ class SweepFile:
     scenario: Path
     samples: int
     seed: int
-    random: dict[str, dict[str, list[float]]]
+    random: dict[str, Any]  # key -> distribution, or a list of them (a vector)
     strategies: dict[str, list[str]]
     levels: dict[str, Any] | None
     overrides: list[str] = field(default_factory=list)
@@ -278,6 +278,7 @@ def load_sweep_file(path: str | Path) -> SweepFile:
         random:                        # key path -> {uniform: [lo, hi]} | {normal: [mean, sd]}
           misalignment.hole_tilt_deg: {uniform: [0.1, 1.0]}
           cell.friction: {normal: [0.15, 0.02]}
+          misalignment.hole_offset_mm: [{normal: [0, 0.1]}, {normal: [0, 0.1]}]   # a vector
 
     Raises:
         ConfigError: naming the file and the field.
@@ -298,11 +299,17 @@ def load_sweep_file(path: str | Path) -> SweepFile:
         raise ConfigError(f"{path}: samples", f"must be a positive integer, got {samples!r}")
     random = tree.get("random", {}) or {}
     for key, spec in random.items():
-        if not (isinstance(spec, dict) and len(spec) == 1 and next(iter(spec)) in DISTRIBUTIONS):
-            raise ConfigError(f"{path}: random.{key}", f"must be one of {list(DISTRIBUTIONS)}")
-        (args,) = spec.values()
-        if not (isinstance(args, list) and len(args) == 2):
-            raise ConfigError(f"{path}: random.{key}", "needs two numbers")
+        for part in spec if isinstance(spec, list) and spec else [spec]:
+            if not (
+                isinstance(part, dict) and len(part) == 1 and next(iter(part)) in DISTRIBUTIONS
+            ):
+                raise ConfigError(
+                    f"{path}: random.{key}",
+                    f"must be one of {list(DISTRIBUTIONS)} (or a list of them for a vector)",
+                )
+            (args,) = part.values()
+            if not (isinstance(args, list) and len(args) == 2):
+                raise ConfigError(f"{path}: random.{key}", "needs two numbers")
     strategies = tree.get("strategies") or {"linear": ["controller.strategy=linear"]}
     common = tree.get("set") or []
     for name, items in [("set", common)] + [(f"strategies.{k}", v) for k, v in strategies.items()]:
@@ -322,19 +329,30 @@ def load_sweep_file(path: str | Path) -> SweepFile:
 DISTRIBUTIONS = ("uniform", "normal")
 
 
+def _draw(rng: np.random.Generator, spec: dict[str, list[float]]) -> float:
+    """One value of `{uniform: [lo, hi]}` or `{normal: [mean, sd]}`, to 6 significant digits."""
+    ((kind, (a, b)),) = spec.items()
+    value = rng.uniform(a, b) if kind == "uniform" else rng.normal(a, b)
+    return float(f"{value:.6g}")
+
+
 def random_jobs(sweep: SweepFile) -> list[Job]:
-    """One job per sample and strategy; the draws depend only on (seed, sample index)."""
+    """One job per sample and strategy; the draws depend only on (seed, sample index), in the
+    order the keys are listed. A vector key's components are the columns `key[0]`, `key[1]`..."""
     jobs = []
     for i in range(sweep.samples):
         rng = np.random.default_rng([sweep.seed, i])
-        draw = {}
+        draw: dict[str, float | list[float]] = {}
+        columns: dict[str, float] = {}
         for key, spec in sweep.random.items():
-            ((kind, (a, b)),) = spec.items()
-            value = rng.uniform(a, b) if kind == "uniform" else rng.normal(a, b)
-            draw[key] = float(f"{value:.6g}")
+            if isinstance(spec, list):
+                draw[key] = [_draw(rng, part) for part in spec]
+                columns.update({f"{key}[{j}]": v for j, v in enumerate(draw[key])})
+            else:
+                draw[key] = columns[key] = _draw(rng, spec)
         overrides = sweep.overrides + [f"{k}={v}" for k, v in draw.items()] + [f"run.seed={i}"]
         for name, extra in sweep.strategies.items():
-            params = {"sample": i, "variant": name, **draw}
+            params = {"sample": i, "variant": name, **columns}
             jobs.append(Job(f"{name}_{i:05d}", tuple(overrides + extra), params))
     return jobs
 
