@@ -13,6 +13,7 @@ set:
   - misalignment.draw_offset_mm=[0, 0.3]       # magnitude U(0, 0.3) mm, direction U(0, 360)
   - misalignment.random_tilt_deg=0
   - misalignment.random_offset_mm=0
+  - misalignment.draw_peg_offset_mm=null       # the peg centred in the gripper (as measured)
 strategies:
   linear: [controller.strategy=linear]
   screw_1: [controller.strategy=screw, controller.r_over_h=1]

@@ -1,6 +1,7 @@
 # The paper's Section V.C clearance-fit experiment (Table 5), linear insertion.
 # Sweep it over r/h with:  screwbench sweep scenarios/table5.yaml --param controller.r_over_h=0,0.6,1,1.5,2
-# and the paper's 10 repeats (seeded sensor noise and fixturing scatter) with --repeats 10.
+# and the paper's 10 repeats with --repeats 10: each repeat (run.seed) draws its fixture error
+# (below), its sensor noise and the sensor's per-run bias and drift.
 name: table5
 robot: irb1200_5_09
 cell:
@@ -10,14 +11,13 @@ cell:
   hole_chamfer_mm: 1.0
   friction: 0.15               # aluminium on aluminium
 misalignment:
-  # The physical cause of sustained contact: the hole axis is tilted 0.175 deg from where the
-  # robot believes it is, so the peg keeps two-point contact while the rotational admittance
-  # turns it into line (docs/controller.md, "operating point").
-  hole_tilt_deg: 0.175
-  hole_tilt_azimuth_deg: 0
-  # Run-to-run fixturing scatter drawn from run.seed (the paper's 10 repeats): --repeats N.
-  random_tilt_deg: 0.01
-  random_offset_mm: 0.005
+  # The physical cause of sustained contact is a fixture error the robot does not know. The
+  # paper gives none and re-clamped between its 10 repeats, so each repeat (run.seed) draws one
+  # (docs/cell_parameters.md, docs/experiments.md):
+  draw_tilt_deg: [0.1, 0.3]        # hole tilt, azimuth uniform 0-360 deg: below 0.1 deg no contact
+                                   # before the 22-28 mm window, above 0.3 the entry wedge jams
+  draw_offset_mm: [0, 0.05]        # hole offset: a taught hole (+-0.025 mm repeatability + fixture)
+  draw_peg_offset_mm: [0, 0.03]    # the peg off-centre in the gripper: the axis offset d (Eq. 26)
 sensor:
   force_noise_n: 0.05          # white noise on each force axis, seeded by run.seed
   torque_noise_nm: 0.002
@@ -29,7 +29,11 @@ controller:
   stiffness: [0.006, 0.006, 0.01, 0.003, 0.003, 0.003]   # paper's K_e, mm/N and deg/(N m) per step
   reference_wrench: [0, 0, -50, 0, 0, 0]
   control_period_ms: 12          # controller period; set-points are filtered over it
-  admittance_step_mm: 0.5       # K_e per 0.5 mm of insertion: T_s = 0.5 mm / v_a (500 ms at 1 mm/s)
+  # K_e per admittance step T_s = admittance_step_mm / v_a. CALIBRATED (one of the two declared
+  # calibrations, docs/experiments.md): the step at which the mean linear F_z over 22-28 mm of
+  # 100 drawn repeats is Table 5's -11.12 N (0.5 mm gave -10.62 +- 0.21 N, 0.535 mm -11.47 +- 0.24,
+  # 0.56 mm -12.07 +- 0.25; interpolated).
+  admittance_step_mm: 0.52
 run:
   depth_mm: 30                 # from the bottom of the chamfer
   window_mm: [22, 28]

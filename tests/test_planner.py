@@ -68,9 +68,9 @@ def test_scenario_auto_takes_the_planner_choice_and_explicit_violations_warn():
         warnings.simplefilter("always")
         # Eq. 32 against the default k_f (ours, not the paper's) is a note, not a warning ...
         noted = load_scenario(TABLE5, ["controller.strategy=screw", "controller.r_over_h=0.6"])
-        # ... and a warning once the user asks for that friction reduction (k_f).
+        # ... and a warning once the user asks for another friction reduction (k_f).
         load_scenario(
-            TABLE5, ["controller.strategy=screw", "controller.r_over_h=0.6", "controller.k_f=0.7"]
+            TABLE5, ["controller.strategy=screw", "controller.r_over_h=0.6", "controller.k_f=0.8"]
         )
         load_scenario(
             TABLE5,

@@ -158,10 +158,18 @@ def test_the_fixture_error_is_drawn_per_seed_from_its_ranges():
     assert again == draws[7]
 
 
-def test_a_drawn_and_a_set_tilt_are_refused_together():
+def test_a_set_tilt_replaces_the_drawn_one_and_says_so():
+    set_tilt = ["misalignment.hole_tilt_deg=0.7", "misalignment.hole_tilt_azimuth_deg=30"]
+    for seed in range(3):
+        s = load_scenario(SCENARIOS / "table5.yaml", [*set_tilt, f"run.seed={seed}"])
+        _, tilt, azimuth = s.hole_pose_error()
+        assert math.degrees(tilt) == pytest.approx(0.7) and math.degrees(azimuth) == pytest.approx(
+            30
+        )
+    assert any("hole_tilt_deg is set" in n for n in s.notes)
     with pytest.raises(ScenarioFileError) as err:
-        load_scenario(SCENARIOS / "table5.yaml", ["misalignment.draw_tilt_deg=[0.1, 0.5]"])
-    assert err.value.param == "misalignment.draw_tilt_deg" and "hole_tilt_deg" in err.value.problem
+        load_scenario(SCENARIOS / "table5.yaml", ["misalignment.draw_tilt_deg=[0.5, 0.1]"])
+    assert err.value.param == "misalignment.draw_tilt_deg" and "lo <= hi" in err.value.problem
 
 
 def test_the_summary_records_the_draw_the_cell_was_built_with():

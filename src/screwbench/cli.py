@@ -395,7 +395,9 @@ def _report(args: argparse.Namespace) -> int:
             throttle.say(f"  report: {done[0]} runs done, the last {name}")
 
     try:
-        path = build_report(out, quick=args.quick, workers=args.workers, progress=progress)
+        path = build_report(
+            out, quick=args.quick, workers=args.workers, progress=progress, repeats=args.repeats
+        )
     except RunsFailedError as exc:
         print(f"\nscrewbench report: {exc}", file=sys.stderr)
         return exc.exit_code
@@ -599,7 +601,13 @@ def _add_baseline_and_check(sub) -> None:
 
 def _add_report(sub) -> None:
     rp = sub.add_parser("report", help="reproduce the paper's Section V and write a report")
-    rp.add_argument("--quick", action="store_true", help="fewer repeats (under 3 min on 2 cores)")
+    rp.add_argument("--quick", action="store_true", help="fewer repeats (about 2 min on 2 cores)")
+    rp.add_argument(
+        "--repeats",
+        type=_count,
+        default=None,
+        help="Table 5's repeats, each drawing its fixture error (default 100, --quick 10)",
+    )
     rp.add_argument("--out", help="output folder (default runs/report); finished runs are reused")
     rp.add_argument("--workers", type=_count, default=None)
     rp.set_defaults(func=_report)

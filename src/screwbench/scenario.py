@@ -32,6 +32,7 @@ import yaml
 from screwbench import planner, theory
 from screwbench.cell import CellConfig, ContactConfig, ElasticBore, SensorConfig
 from screwbench.cell import validate as validate_cell
+from screwbench.cell.config import ToolCompliance
 from screwbench.control import STRATEGIES, AdmittanceGains
 from screwbench.errors import (
     ConfigError,
@@ -53,7 +54,12 @@ class CellSection:
     `peg_chamfer_mm` is the radial size of the peg's tip chamfer (45 deg; the paper gives none:
     0.5 mm is an assumption, a machined peg's usual lead); null: a round nose (the elastic peg of
     the interference fit, the point-contact bench). `hole_edge_radius_mm` breaks the edge between
-    hole chamfer and bore (assumption, 0.1-0.3 mm).
+    hole chamfer and bore (assumption, 0.1-0.3 mm). `friction` is mu across the turning lay
+    (axially, what a linear insertion measures); `friction_anisotropy` is mu along the lay
+    (circumferentially) over it (`ContactConfig.anisotropy`; docs/experiments.md says how its
+    default was calibrated). `tool_torsion_scale` scales the sensor's and the grasp's torsional
+    stiffness about the tool axis (`ToolCompliance`; 1: the sourced values; the report's
+    twist-loss ablation sets 100).
     """
 
     peg_diameter_mm: float = 29.96
@@ -66,6 +72,8 @@ class CellSection:
     hole_edge_radius_mm: float = 0.2
     hole_facets: int = 32
     friction: float = 0.15
+    friction_anisotropy: float = 0.96  # calibrated: Table 1's median k'/k (docs/experiments.md)
+    tool_torsion_scale: float = 1.0
     cone: Literal["elliptic", "pyramidal"] = "elliptic"
 
 
@@ -78,8 +86,9 @@ class MisalignmentSection:
     `draw_tilt_deg: [lo, hi]` draws the hole tilt per `run.seed` instead of setting it: its
     magnitude uniform in [lo, hi], its azimuth uniform over 0-360 deg (the direction of a
     fixture error is unknown); `draw_offset_mm: [lo, hi]` likewise draws the hole offset's
-    magnitude and direction. The draw is recorded in summary.json (`hole_pose_error`); the
-    ranges a real cell's fixturing spans are in docs/cell_parameters.md.
+    magnitude and direction, and `draw_peg_offset_mm: [lo, hi]` the peg's offset in the gripper
+    (the axis offset d of Eq. 26-27). The draw is recorded in summary.json (`hole_pose_error`);
+    the ranges a real cell's fixturing spans are in docs/cell_parameters.md.
     `random_tilt_deg` and `random_offset_mm` are standard deviations of a hole tilt (random
     direction) and a hole offset (each axis) drawn from `run.seed` and added to the above: the
     run-to-run scatter of a real cell's fixturing (Table 5's 10 repeats).
@@ -90,6 +99,7 @@ class MisalignmentSection:
     hole_tilt_azimuth_deg: float = 0.0
     draw_tilt_deg: Vec2 | None = None
     draw_offset_mm: Vec2 | None = None
+    draw_peg_offset_mm: Vec2 | None = None
     peg_offset_mm: Vec2 = (0.0, 0.0)
     peg_tilt_deg: float = 0.0
     peg_tilt_azimuth_deg: float = 0.0
@@ -101,24 +111,29 @@ class MisalignmentSection:
         for name in ("random_tilt_deg", "random_offset_mm"):
             if getattr(self, name) < 0:
                 raise ConfigError(f"misalignment.{name}", "must be >= 0 (a standard deviation)")
-        fixed = {
-            "draw_tilt_deg": self.hole_tilt_deg != 0,
-            "draw_offset_mm": any(self.hole_offset_mm),
-        }
-        for name, also_set in fixed.items():
+        for name in DRAWN:
             span = getattr(self, name)
-            if span is None:
-                continue
-            if not 0 <= span[0] <= span[1]:
+            if span is not None and not 0 <= span[0] <= span[1]:
                 raise ConfigError(
                     f"misalignment.{name}", f"must be [lo, hi] with 0 <= lo <= hi, got {list(span)}"
                 )
-            if also_set:
-                what = "hole_tilt_deg" if name == "draw_tilt_deg" else "hole_offset_mm"
-                raise ConfigError(
-                    f"misalignment.{name}",
-                    f"draws what misalignment.{what} sets: give one of them ({what}: 0)",
-                )
+
+    def overridden_draws(self) -> list[str]:
+        """The draws a set (non-zero) value replaces: `draw_tilt_deg` under a set
+        `hole_tilt_deg`, and so on (a set value wins; summary.json notes it)."""
+        return [d for d, what in DRAWN.items() if getattr(self, d) is not None and self._set(what)]
+
+    def _set(self, what: str) -> bool:
+        value = getattr(self, what)
+        return any(value) if isinstance(value, tuple) else value != 0
+
+
+# A drawn range -> the value that, when set (non-zero), replaces the draw.
+DRAWN = {
+    "draw_tilt_deg": "hole_tilt_deg",
+    "draw_offset_mm": "hole_offset_mm",
+    "draw_peg_offset_mm": "peg_offset_mm",
+}
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -341,6 +356,8 @@ class InterferenceSection:
         return {
             "fixture": "elastic_bore",
             "peg_chamfer_m": None,  # Eq. 35-37's lead-in is the round nose's
+            # a moulded rubber peg has no turning lay: isotropic friction (assumption)
+            "contact": ContactConfig(cone=cell.cone, anisotropy=1.0),
             "elastic": self.elastic_bore(),
             "peg_taper": taper,
             "peg_density_kg_m3": self.density_kg_m3,
@@ -376,6 +393,7 @@ class Scenario:
         self._validate_controller()
         self._validate_run()
         self.misalignment.validate()
+        _positive("cell.tool_torsion_scale", self.cell.tool_torsion_scale)
         # Every experiment section validates itself, whichever experiment runs.
         for section in self._experiment_sections():
             getattr(self, section).validate(self.cell, section)
@@ -452,11 +470,12 @@ class Scenario:
             peg_chamfer_m=None if c.peg_chamfer_mm is None else c.peg_chamfer_mm * 1e-3,
             hole_facets=c.hole_facets,
             friction=c.friction,
-            contact=ContactConfig(cone=c.cone),
+            contact=ContactConfig(cone=c.cone, anisotropy=c.friction_anisotropy),
+            tool=_scaled_torsion(ToolCompliance(), c.tool_torsion_scale),
             hole_offset_m=hole_offset,
             hole_tilt_rad=hole_tilt,
             hole_tilt_azimuth_rad=hole_azimuth,
-            peg_offset_m=(m.peg_offset_mm[0] * 1e-3, m.peg_offset_mm[1] * 1e-3),
+            peg_offset_m=self.peg_offset_m(),
             peg_tilt_rad=math.radians(m.peg_tilt_deg),
             peg_tilt_azimuth_rad=math.radians(m.peg_tilt_azimuth_deg),
             approach_height_m=self.run.approach_mm * 1e-3,
@@ -494,12 +513,14 @@ class Scenario:
         offset = np.array(m.hole_offset_mm) * 1e-3
         azimuth = math.radians(m.hole_tilt_azimuth_deg)
         tilt = math.radians(m.hole_tilt_deg)
+        overridden = m.overridden_draws()
         if m.draw_tilt_deg is not None or m.draw_offset_mm is not None:
             draw = np.random.default_rng([self.run.seed, 0xD2A3])  # its own stream
-            if m.draw_tilt_deg is not None:
-                tilt = math.radians(draw.uniform(*m.draw_tilt_deg))
-                azimuth = draw.uniform(0.0, 2 * math.pi)
-            if m.draw_offset_mm is not None:
+            tilt_draw = math.radians(draw.uniform(*(m.draw_tilt_deg or (0.0, 0.0))))
+            azimuth_draw = draw.uniform(0.0, 2 * math.pi)
+            if m.draw_tilt_deg is not None and "draw_tilt_deg" not in overridden:
+                tilt, azimuth = tilt_draw, azimuth_draw
+            if m.draw_offset_mm is not None and "draw_offset_mm" not in overridden:
                 size, direction = (
                     draw.uniform(*m.draw_offset_mm) * 1e-3,
                     draw.uniform(0, 2 * math.pi),
@@ -516,6 +537,15 @@ class Scenario:
         )
         return (float(offset[0]), float(offset[1])), tilt, azimuth
 
+    def peg_offset_m(self) -> tuple[float, float]:
+        """The peg's offset in the gripper (m): set, or drawn per seed (`draw_peg_offset_mm`)."""
+        m = self.misalignment
+        if m.draw_peg_offset_mm is None or "draw_peg_offset_mm" in m.overridden_draws():
+            return (m.peg_offset_mm[0] * 1e-3, m.peg_offset_mm[1] * 1e-3)
+        draw = np.random.default_rng([self.run.seed, 0xA0F5])  # its own stream
+        size, direction = draw.uniform(*m.draw_peg_offset_mm) * 1e-3, draw.uniform(0, 2 * math.pi)
+        return (size * math.cos(direction), size * math.sin(direction))
+
     def hole_pose_error_record(self) -> dict[str, Any]:
         """`hole_pose_error` in the scenario's units, for summary.json (what this run drew)."""
         (x, y), tilt, azimuth = self.hole_pose_error()
@@ -524,6 +554,7 @@ class Scenario:
             "hole_offset_norm_mm": round(math.hypot(x, y) * 1e3, 6),
             "hole_tilt_deg": round(math.degrees(tilt), 6),
             "hole_tilt_azimuth_deg": round(math.degrees(azimuth), 4),
+            "peg_offset_mm": [round(v * 1e3, 6) for v in self.peg_offset_m()],
         }
 
     def _experiment_cell(self) -> dict[str, Any]:
@@ -537,6 +568,16 @@ class Scenario:
         return {
             f.name: tree[f.name] for f in dataclasses.fields(self) if f.metadata.get("yaml", True)
         }
+
+
+def _scaled_torsion(tool: ToolCompliance, scale: float) -> ToolCompliance:
+    """`tool` with the sensor's and the grasp's torsion about the tool axis times `scale`."""
+    if scale == 1.0:
+        return tool
+    sensor, grip = list(tool.sensor_stiffness), list(tool.grip_stiffness)
+    sensor[5] *= scale
+    grip[5] *= scale
+    return dataclasses.replace(tool, sensor_stiffness=tuple(sensor), grip_stiffness=tuple(grip))
 
 
 def _positive(path: str, value: float) -> None:
@@ -663,9 +704,10 @@ def scenario_from_dict(tree: dict[str, Any]) -> Scenario:
     With `controller.screw: auto` the planner's choice replaces strategy, r/h and motion step;
     explicit screw parameters are checked against Eq. 28-32. A violation of Eq. 28 (mating
     precision) or Eq. 30 (resonance) is issued as a `ScrewConstraintWarning`. Eq. 32 says how
-    much friction reduction the user asks for (k_f): its violation is a warning only when the
-    tree sets `controller.k_f`; against the default k_f (0.7, ours, not the paper's, whose own
-    Table 5 runs r/h 0.6 and 1) it is a note, kept in `Scenario.notes` and summary.json.
+    much friction reduction the user asks for (k_f): its violation is a warning only when
+    `controller.k_f` differs from the default; against the default (0.7, ours, not the paper's,
+    whose own Table 5 runs r/h 0.6 and 1) it is a note, kept in `Scenario.notes` and
+    summary.json, so a resolved scenario reloads as quietly as it loaded.
     """
     scenario = _convert(Scenario, tree, "")
     scenario.validate()
@@ -683,7 +725,7 @@ def scenario_from_dict(tree: dict[str, Any]) -> Scenario:
         scenario.validate()
     elif c.effective_r_over_h > 0 and scenario.is_clearance_fit:
         inputs = plan_inputs(scenario, c.r_over_h)
-        user_k_f = "k_f" in (tree.get("controller") or {})
+        user_k_f = c.k_f != ControllerSection.k_f
         notes = []
         for problem in planner.check(inputs, c.r_over_h, c.motion_step_mm * 1e-3):
             if problem.startswith("Eq. 32") and not user_k_f:
@@ -691,6 +733,12 @@ def scenario_from_dict(tree: dict[str, Any]) -> Scenario:
             else:
                 warnings.warn(ScrewConstraintWarning(f"controller: {problem}"), stacklevel=2)
         scenario = dataclasses.replace(scenario, notes=tuple(notes))
+    replaced = [
+        f"misalignment: {DRAWN[d]} is set, so the {d} range is not drawn"
+        for d in scenario.misalignment.overridden_draws()
+    ]
+    if replaced:
+        scenario = dataclasses.replace(scenario, notes=(*scenario.notes, *replaced))
     return scenario
 
 
@@ -699,7 +747,13 @@ def plan_inputs(scenario: Scenario, r_over_h: float | None) -> planner.PlanInput
     c, cell, m = scenario.controller, scenario.cell, scenario.misalignment
     inputs = planner.PlanInputs(
         clearance_m=(cell.hole_diameter_mm - cell.peg_diameter_mm) * 1e-3,
-        axis_offset_m=math.hypot(*m.peg_offset_mm) * 1e-3,
+        # a drawn offset is unknown to the planner: it plans for the largest the range allows
+        axis_offset_m=(
+            m.draw_peg_offset_mm[1]
+            if m.draw_peg_offset_mm and "draw_peg_offset_mm" not in m.overridden_draws()
+            else math.hypot(*m.peg_offset_mm)
+        )
+        * 1e-3,
         resonance_hz=c.resonance_hz,
         radius_m=0.5e-3 * cell.peg_diameter_mm,
         speed_m_s=c.insertion_speed_mm_s * 1e-3,

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import pytest
 
 from conftest import cached_cell
@@ -52,3 +53,42 @@ def test_reciprocating_stroke_keeps_eq9(irb_cell, k):
     # each reversal, or the mean axial friction drifts from Eq. 9 (1 mm strokes at 1 mm/s).
     result = screw_slide(irb_cell, k, speed_m_s=1e-3, slide_m=3e-3, motion_step_m=1e-3)
     assert result.mu_a / MU == pytest.approx(1 / math.sqrt(1 + k * k), rel=0.03)
+
+
+@pytest.mark.parametrize("azimuth_deg", [0, 30, 45, 60, 90, 135, 200, 290])
+def test_anisotropic_mu_lies_along_the_lay_at_every_azimuth(azimuth_deg):
+    # MuJoCo picks a contact's first tangent from its normal's world direction, so on a bore
+    # it is circumferential on some facets and axial on others: every pair must carry mu * a
+    # along whichever tangent is the circumferential one.
+    import mujoco
+
+    from screwbench.sim.motion import press_against_wall
+
+    a = 0.9
+    cell = cached_cell(CellConfig(contact=ContactConfig(anisotropy=a)))
+    data = cell.make_data()
+    press_against_wall(cell, data, 20.0, 0.01, math.radians(azimuth_deg))
+    for _ in range(200):
+        mujoco.mj_step(cell.model, data)
+        cell.stage_contacts(data)
+    axis, centre = cell.T_world_hole[:3, 2], cell.T_world_hole[:3, 3]
+    walls = [c for c in data.contact[: data.ncon] if c.geom1 in cell.peg_geoms]
+    assert walls
+    for c in walls:
+        radial = c.pos - centre - ((c.pos - centre) @ axis) * axis
+        circumferential = np.cross(axis, radial / np.linalg.norm(radial))
+        _, t1, t2 = c.frame.reshape(3, 3)
+        along, across = (0, 1) if abs(t1 @ circumferential) > abs(t2 @ circumferential) else (1, 0)
+        assert max(abs(t1 @ circumferential), abs(t2 @ circumferential)) > 0.999
+        assert c.friction[along] == pytest.approx(a * c.friction[across], rel=1e-9)
+
+
+@pytest.mark.parametrize("anisotropy", [0.9, 1.1])
+def test_anisotropic_friction_follows_the_orthotropic_law(anisotropy):
+    # mu_t / mu_a = a: sliding at v_t / v_a = k gives f_t / f_a = a^2 k and
+    # mu_a,eff = mu / sqrt(1 + (a k)^2) (maximum dissipation on the ellipse of friction).
+    cell = cached_cell(CellConfig(contact=ContactConfig(anisotropy=anisotropy)))
+    for k in (1.0, 2.0):
+        result = screw_slide(cell, k)
+        assert result.tangential_n / result.axial_n == pytest.approx(anisotropy**2 * k, rel=0.02)
+        assert result.mu_a == pytest.approx(MU / math.sqrt(1 + (anisotropy * k) ** 2), rel=0.02)

@@ -12,7 +12,13 @@ from screwbench import load_scenario, run_scenario
 from screwbench.sim.result import DEPTH, FX, FZ, PENETRATION
 
 TABLE5 = SCENARIOS / "table5.yaml"
-SHORT = ["run.depth_mm=4", "run.window_mm=[1,3]"]
+# The hole square to the arm (nothing drawn), only the set offset; 4 mm deep.
+SHORT = [
+    "run.depth_mm=4",
+    "run.window_mm=[1,3]",
+    "misalignment.draw_tilt_deg=null",
+    "misalignment.draw_peg_offset_mm=null",
+]
 
 
 @pytest.fixture(scope="module")

@@ -95,7 +95,11 @@ def test_a_peg_in_a_1_um_clearance_jams_and_says_how_deep_it_sank():
 
 
 def test_no_contact_in_the_window_is_invalid_and_never_a_ratio():
-    free = ["misalignment.hole_tilt_deg=0", "misalignment.random_tilt_deg=0"]  # on the axis
+    free = [  # a hole on the axis: nothing drawn
+        "misalignment.draw_tilt_deg=null",
+        "misalignment.draw_offset_mm=null",
+        "misalignment.draw_peg_offset_mm=null",
+    ]
     lin = run_scenario(load_scenario(TABLE5, free)).summary
     scr = run_scenario(
         load_scenario(TABLE5, [*free, "controller.strategy=screw", "controller.r_over_h=1"])

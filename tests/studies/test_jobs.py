@@ -188,3 +188,22 @@ def test_a_dead_worker_is_reported_and_the_pool_restored(tmp_path, monkeypatch):
     # The jobs after the suspects ran two at a time again, not one by one.
     late = [r["pid"] for r in rows if r["name"] in ("j5", "j6", "j7")]
     assert len(set(late)) == 2
+
+
+def test_a_grid_axis_beyond_rh_and_speed_is_a_column_and_its_own_comparison_rows(tmp_path):
+    from screwbench.studies.grid import run_grid
+
+    grid = {
+        "controller.admittance_step_mm": [0.4, 0.6],
+        "run.depth_mm": [4],
+        "run.window_mm": ["[2,4]"],
+    }
+    comparison = run_grid(SCENARIO, grid, tmp_path, workers=2)
+    steps = [r["controller.admittance_step_mm"] for r in comparison.rows]
+    assert steps == [0.4, 0.6]  # not pooled into one row
+    assert "controller.admittance_step_mm = 0.4" in comparison.text
+    import csv
+
+    with open(tmp_path / "results.csv") as fh:
+        rows = list(csv.DictReader(fh))
+    assert sorted(float(r["controller.admittance_step_mm"]) for r in rows) == [0.4, 0.6]

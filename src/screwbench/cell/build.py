@@ -626,16 +626,22 @@ def _add_fixture(
     # mesh to the convex narrow phase against every plate facet: 50 us a step); a round-nosed
     # peg meets them in the broad phase, as the plate class says.
     plates = found.top if peg.tip is not None else []
+    R_world_hole = T_world_hole[:3, :3]
+    lay = {g: (R_world_hole @ n, R_world_hole @ d) for g, (n, d) in found.lay.items()}
+
+    def pairs(peg_geom: str | None, partners: list[str]) -> list[str]:
+        return _add_pairs(spec, cfg, solimp, peg_geom, partners, lay)
+
     groups = {
-        "capsule": _add_pairs(spec, cfg, solimp, peg.side, found.walls),
-        "cylinder": _add_pairs(spec, cfg, solimp, peg.side_exact, found.walls),
+        "capsule": pairs(peg.side, found.walls),
+        "cylinder": pairs(peg.side_exact, found.walls),
         # At the mouth the exact side (the cylinder, from the rim up) meets the bore's rounded
         # edge; the tip mesh (chamfer and edge round) meets the chamfer, that edge, the top.
-        "mouth": _add_pairs(spec, cfg, solimp, tip, found.mouth + plates)
-        + _add_pairs(spec, cfg, solimp, peg.side_exact, [g for g in found.mouth if g in found.rim]),
+        "mouth": pairs(tip, found.mouth + plates)
+        + pairs(peg.side_exact, [g for g in found.mouth if g in found.rim]),
     }
     if peg.tip is not None:
-        _add_pairs(spec, cfg, solimp, peg.tip, found.floor)
+        pairs(peg.tip, found.floor)
     staged = None
     if peg.tip is not None and found.bore_top_m is not None:
         staged = {**groups, "bore_top_m": found.bore_top_m}
@@ -662,10 +668,17 @@ def _add_fixture(
 
 
 def _add_pairs(
-    spec: mujoco.MjSpec, cfg: CellConfig, solimp: list[float], peg_geom: str | None, partners
+    spec: mujoco.MjSpec,
+    cfg: CellConfig,
+    solimp: list[float],
+    peg_geom: str | None,
+    partners: list[str],
+    lay: dict[str, tuple[np.ndarray, np.ndarray]],
 ) -> list[str]:
     """Explicit pairs of `peg_geom` with each partner, with the contact model's parameters
-    (pairs are the one place MuJoCo takes a separate friction solref); returns their names."""
+    (pairs are the one place MuJoCo takes a separate friction solref and two tangential
+    coefficients: `ContactConfig.pair_friction`, from the world normal and lay of `lay`);
+    returns their names."""
     if peg_geom is None:
         return []
     contact, names = cfg.contact, []
@@ -676,7 +689,7 @@ def _add_pairs(
             geomname1=peg_geom,
             geomname2=name,
             condim=3,
-            friction=[cfg.friction, cfg.friction, 0.0, 0.0, 0.0],
+            friction=contact.pair_friction(cfg.friction, *lay.get(name, (None, None))),
             solref=[contact.timeconst_s or 2 * cfg.timestep_s, contact.dampratio],
             solreffriction=[contact.friction_timeconst_s, 1.0],
             solimp=solimp,

@@ -11,6 +11,8 @@ import math
 from dataclasses import dataclass, field
 from typing import Literal
 
+import numpy as np
+
 from screwbench.cell.sensor import SensorConfig
 from screwbench.errors import ConfigError
 
@@ -40,6 +42,13 @@ class ContactConfig:
         impratio: friction-to-normal impedance ratio; large enough that sliding friction
             saturates at exactly mu N.
         margin_m: contact margin (0: contacts act on touch).
+        anisotropy: mu along the surfaces' circumferential lay over mu across it (axially),
+            both as machined by turning (1: isotropic). The elliptic cone takes two
+            tangential coefficients per pair, along the contact frame's two tangents, and
+            which tangent is which depends on the normal's world direction
+            (`pair_friction`); each pair gets the order that puts mu * anisotropy along the
+            lay. Under sliding the friction then follows the orthotropic law f_t / f_a =
+            anisotropy^2 v_t / v_a (measured within 1 %). `cell.friction` is the axial mu.
     """
 
     cone: ConeType = "elliptic"
@@ -49,6 +58,7 @@ class ContactConfig:
     friction_timeconst_s: float = 0.02
     impratio: float = 10.0
     margin_m: float = 0.0
+    anisotropy: float = 1.0
 
     def validate(self, prefix: str = "cell.contact") -> None:
         """Raise `ConfigError` naming the first invalid field."""
@@ -61,12 +71,41 @@ class ContactConfig:
         d0, dw, width, mid, power = self.solimp
         if not (0 < d0 < 1 and 0 < dw < 1 and width > 0 and 0 < mid < 1 and power >= 1):
             raise ConfigError(f"{prefix}.solimp", f"invalid impedance {self.solimp}")
+        if not 0.5 <= self.anisotropy <= 2.0:
+            raise ConfigError(f"{prefix}.anisotropy", "must lie in [0.5, 2] (mu_lay / mu_across)")
         if not self.impratio > 0:
             raise ConfigError(f"{prefix}.impratio", "must be > 0")
         if not self.friction_timeconst_s > 0:
             raise ConfigError(f"{prefix}.friction_timeconst_s", "must be > 0")
         if not self.margin_m >= 0:
             raise ConfigError(f"{prefix}.margin_m", "must be >= 0")
+
+    def pair_friction(
+        self, mu: float, normal_world: np.ndarray | None, lay_world: np.ndarray | None
+    ) -> list[float]:
+        """A pair's friction (MuJoCo's five coefficients) with mu * anisotropy along the lay.
+
+        MuJoCo builds the frame of a contact from its normal n alone (`mju_makeFrame`,
+        engine_util_spatial.c): the first tangent is world y made orthogonal to n when
+        |n_y| < 0.5, otherwise world z made orthogonal to n. On a vertical bore that is the
+        circumferential direction on some facets and the axial one on others, so the order of
+        the two coefficients is chosen per pair from the normal its contacts will have.
+
+        Args:
+            mu: the friction coefficient across the lay.
+            normal_world: the contact normal the pair's geoms meet with (either sign), or None
+                for a surface without a lay (isotropic).
+            lay_world: the direction of the lay at that contact.
+        """
+        a = self.anisotropy
+        if a == 1.0 or normal_world is None or lay_world is None:
+            return [mu, mu, 0.0, 0.0, 0.0]
+        n = normal_world / np.linalg.norm(normal_world)
+        t1 = np.array([0.0, 1.0, 0.0]) if abs(n[1]) < 0.5 else np.array([0.0, 0.0, 1.0])
+        t1 = t1 - (t1 @ n) * n
+        along_lay = abs(t1 @ lay_world) / (np.linalg.norm(t1) * np.linalg.norm(lay_world))
+        first, second = (mu * a, mu) if along_lay >= math.sqrt(0.5) else (mu, mu * a)
+        return [first, second, 0.0, 0.0, 0.0]
 
 
 @dataclass(frozen=True, kw_only=True)

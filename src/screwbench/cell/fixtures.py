@@ -68,6 +68,9 @@ class FixtureGeoms:
         rim: the part of `mouth` that the peg's side can meet at the mouth (the bore's rounded
             edge, not the chamfer).
         bore_top_m: where the walls start (hole frame z; None: not a bore).
+        lay: per geom, the normal the peg meets it with and the direction of its machining
+            lay there, both in the hole frame (`ContactConfig.pair_friction`); a geom not
+            listed is isotropic.
     """
 
     walls: list[str]
@@ -76,6 +79,10 @@ class FixtureGeoms:
     floor: list[str] = field(default_factory=list)
     rim: list[str] = field(default_factory=list)
     bore_top_m: float | None = None
+    lay: dict[str, tuple[np.ndarray, np.ndarray]] = field(default_factory=dict)
+
+
+Lay = dict[str, tuple[np.ndarray, np.ndarray]]
 
 
 def add_rigid_bore(
@@ -84,13 +91,19 @@ def add_rigid_bore(
     """Wall boxes, the bore's rounded edge, chamfer boxes, top plate and floor (module
     docstring); returns the peg's pair partners."""
     R, n = 0.5 * cfg.hole_diameter_m, cfg.hole_facets
-    edge = _bore_edge(cfg)
-    walls = _add_walls(body, cfg, part, edge.wall_top_m)
-    rim = _add_edge_blend(body, cfg, part, edge)
-    mouth = rim + _add_chamfer(body, cfg, part, edge)
-    top, floor = _add_plate_and_floor(body, cfg, plate, R + _LEDGE_M + cfg.hole_chamfer_m, n)
+    edge, lay = _bore_edge(cfg), {}
+    walls = _add_walls(body, cfg, part, edge.wall_top_m, lay)
+    rim = _add_edge_blend(body, cfg, part, edge, lay)
+    mouth = rim + _add_chamfer(body, cfg, part, edge, lay)
+    top, floor = _add_plate_and_floor(body, cfg, plate, R + _LEDGE_M + cfg.hole_chamfer_m, n, lay)
     return FixtureGeoms(
-        walls=walls, mouth=mouth, top=top, floor=floor, rim=rim, bore_top_m=edge.wall_top_m
+        walls=walls,
+        mouth=mouth,
+        top=top,
+        floor=floor,
+        rim=rim,
+        bore_top_m=edge.wall_top_m,
+        lay=lay,
     )
 
 
@@ -139,13 +152,14 @@ def _facet_frame(i: int, n: int) -> tuple[np.ndarray, np.ndarray, list[float]]:
     )
 
 
-def _add_walls(body, cfg: CellConfig, part, top_m: float) -> list[str]:
+def _add_walls(body, cfg: CellConfig, part, top_m: float, lay: Lay) -> list[str]:
     """`hole_facets` boxes whose inner faces are tangent to the bore, from `top_m` down."""
     R, n, depth = 0.5 * cfg.hole_diameter_m, cfg.hole_facets, cfg.hole_depth_m
     names = []
     for i in range(n):
-        radial, _, quat = _facet_frame(i, n)
+        radial, tangent, quat = _facet_frame(i, n)
         names.append(f"wall_{i}")
+        lay[names[-1]] = (radial, tangent)
         body.add_geom(
             name=names[-1],
             default=part,
@@ -157,7 +171,7 @@ def _add_walls(body, cfg: CellConfig, part, top_m: float) -> list[str]:
     return names
 
 
-def _add_edge_blend(body, cfg: CellConfig, part, edge: _Edge) -> list[str]:
+def _add_edge_blend(body, cfg: CellConfig, part, edge: _Edge, lay: Lay) -> list[str]:
     """One capsule per wall facet along its top edge: the bore's rounded edge."""
     if edge.radius_m == 0:
         return []
@@ -168,6 +182,7 @@ def _add_edge_blend(body, cfg: CellConfig, part, edge: _Edge) -> list[str]:
         radial, tangent, _ = _facet_frame(i, n)
         centre = (R + b) * radial + [0, 0, edge.wall_top_m]
         names.append(f"edge_{i}")
+        lay[names[-1]] = (radial, tangent)  # the peg's side meets it radially
         body.add_geom(
             name=names[-1],
             default=part,
@@ -178,7 +193,7 @@ def _add_edge_blend(body, cfg: CellConfig, part, edge: _Edge) -> list[str]:
     return names
 
 
-def _add_chamfer(body, cfg: CellConfig, part, edge: _Edge) -> list[str]:
+def _add_chamfer(body, cfg: CellConfig, part, edge: _Edge, lay: Lay) -> list[str]:
     """One tilted box per wall facet (aligned with the walls, so that the chamfer polygon's
     corners meet the bore's), from the edge round up to the mouth."""
     n, c, a, c_depth = (
@@ -198,6 +213,7 @@ def _add_chamfer(body, cfg: CellConfig, part, edge: _Edge) -> list[str]:
         along = math.sin(a) * radial - math.cos(a) * np.array([0, 0, 1.0])  # up the chamfer
         R_box = np.column_stack([normal, tangent, -along])  # right-handed: x cross y = z
         names.append(f"chamfer_{i}")
+        lay[names[-1]] = (normal, tangent)
         body.add_geom(
             name=names[-1],
             default=part,
@@ -215,13 +231,16 @@ def _add_plate_and_floor(
     plate: mujoco.MjsDefault,
     inner_radius_m: float,
     n: int = 8,
+    lay: Lay | None = None,
 ) -> tuple[list[str], list[str]]:
     """An n-gon top plate around the mouth (inner faces at `inner_radius_m`) and the floor;
-    returns their names."""
+    returns their names. The plate's faced top has its lay circumferential; the floor none."""
     R, c_depth = 0.5 * cfg.hole_diameter_m, cfg.chamfer_depth_m
     top_r, top_w, top_t = inner_radius_m, 0.03, 0.01
     for i in range(n):
-        radial, _, quat = _facet_frame(i, n)
+        radial, tangent, quat = _facet_frame(i, n)
+        if lay is not None:
+            lay[f"top_{i}"] = (np.array([0.0, 0.0, 1.0]), tangent)
         body.add_geom(
             name=f"top_{i}",
             default=plate,
@@ -250,7 +269,7 @@ def add_elastic_bore(
     stiffness = elastic.patch_stiffness_n_m
     damping = 2.0 * elastic.damping_ratio * math.sqrt(stiffness * elastic.patch_mass_kg)
     rings = int(math.floor(cfg.hole_depth_m / elastic.ring_pitch_m))
-    names = []
+    names, lay = [], {}
     for k in range(rings):
         z = (k + 0.5) * elastic.ring_pitch_m
         for i in range(n):
@@ -265,6 +284,7 @@ def add_elastic_bore(
                 damping=damping,
             )
             names.append(f"patch_{k}_{i}")
+            lay[names[-1]] = (radial, np.array([-math.sin(th), math.cos(th), 0.0]))
             patch.add_geom(
                 name=names[-1],
                 default=part,
@@ -274,7 +294,7 @@ def add_elastic_bore(
                 rgba=[0.25, 0.25, 0.25, 1],
             )
     _add_plate_and_floor(body, cfg, plate, R + cfg.hole_chamfer_m)
-    return FixtureGeoms(walls=names)
+    return FixtureGeoms(walls=names, lay=lay)
 
 
 def add_plane(body: mujoco.MjsBody, cfg: CellConfig, part: mujoco.MjsDefault) -> FixtureGeoms:
@@ -294,7 +314,8 @@ def add_plane(body: mujoco.MjsBody, cfg: CellConfig, part: mujoco.MjsDefault) ->
         pos=face_point - 0.5 * thickness * normal,
         quat=mat_to_quat(np.column_stack([normal, [0.0, 1.0, 0.0], along])),
     )
-    return FixtureGeoms(walls=["plane"])
+    # The peg slides along `along` and turns across it: the lay runs across the slide.
+    return FixtureGeoms(walls=["plane"], lay={"plane": (normal, np.array([0.0, 1.0, 0.0]))})
 
 
 class Fixture(Protocol):

@@ -77,8 +77,12 @@ class Clearance(Experiment):
             ratio = ratios = None
             note = ""
             if fz_ok and base_fz and np.mean(base_fz) != 0:
-                ratios = np.array(fz_ok) / np.mean(base_fz)
-                ratio = float(np.mean(ratios))
+                ratio = float(np.mean(fz_ok) / np.mean(base_fz))
+                # The spread: each repeat's own screw / linear ratio (a repeat's runs share its
+                # draw of the fixture error and the sensor bias).
+                ratios = _paired(members, groups.get((speed, 0.0), []))
+                if len(ratios) < 2:
+                    ratios = np.array(fz_ok) / np.mean(base_fz)
                 if why:
                     note = f"{len(members) - len(fz_ok)} of {len(members)} runs left out ({why})"
             else:
@@ -105,7 +109,10 @@ class Clearance(Experiment):
     def comparison_figures(
         self, runs: list[tuple[Path, dict[str, Any]]], folder: Path
     ) -> list[str]:
-        curves = [(path.name, read_table(path / "timeseries.csv"), s) for path, s in runs]
+        curves = [
+            (run_label(s).rsplit(" (", 1)[0], read_table(path / "timeseries.csv"), s)
+            for path, s in runs
+        ]
         plot_fz_vs_depth(curves, folder / "fz_overlay.png", title="F_z against depth, all runs")
         return ["fz_overlay.png"]
 
@@ -131,6 +138,20 @@ def _ratio_row(speed, k, members, fz_ok, ratio, ratios) -> dict[str, Any]:
         "mean_abs_fx_window_n": mean_of(m["mean_abs_fx_window_n"] for m in members),
         "mean_abs_fy_window_n": mean_of(m["mean_abs_fy_window_n"] for m in members),
     }
+
+
+def _paired(members: list[dict[str, Any]], linear: list[dict[str, Any]]) -> np.ndarray:
+    """F_z(screw) / F_z(linear) of the repeats (seeds) both have usable."""
+
+    def by_seed(group):
+        return {
+            m["scenario"]["run"]["seed"]: m["mean_fz_window_n"]
+            for m in group
+            if m.get("valid", True) and m.get("mean_fz_window_n")
+        }
+
+    lin, scr = by_seed(linear), by_seed(members)
+    return np.array([scr[i] / lin[i] for i in sorted(set(lin) & set(scr))])
 
 
 def _usable_fz(members: list[dict[str, Any]]) -> tuple[list[float], str]:

@@ -27,7 +27,16 @@ import numpy as np
 from screwbench.cell import Cell
 from screwbench.control import InsertionController, joint_increment
 from screwbench.sim.guards import HEALTH_EVERY, JamWatch, JointLimits, health_check
-from screwbench.sim.result import COLUMNS, DELTA_P, DEPTH, PENETRATION, TIME, WRENCH, Q
+from screwbench.sim.result import (
+    COLUMNS,
+    CONTACT_NORMAL,
+    DELTA_P,
+    DEPTH,
+    PENETRATION,
+    TIME,
+    WRENCH,
+    Q,
+)
 
 _TO_MM_DEG = np.r_[np.full(3, 1e3), np.full(3, np.degrees(1.0))]  # Delta P to mm and deg
 
@@ -148,6 +157,8 @@ class _Loop:
             row[TIME], row[DEPTH], row[Q], row[WRENCH] = data.time, depth * 1e3, q_view, wrench
             if data.ncon:
                 row[PENETRATION] = 1e3 * (data.contact.includemargin - data.contact.dist).max()
+                rows_n = data.contact.efc_address  # the first row of a contact is its normal
+                row[CONTACT_NORMAL] = data.efc_force[rows_n[rows_n >= 0]].sum()
             self.rows = k + 1
             if self.reader.saturated:
                 return "aborted", (

@@ -17,7 +17,7 @@ COLUMNS = (
     + [f"q{i}_rad" for i in range(1, 7)]
     + ["fx_n", "fy_n", "fz_n", "mx_nm", "my_nm", "mz_nm"]
     + ["dx_mm", "dy_mm", "dz_mm", "dthx_deg", "dthy_deg", "dthz_deg"]
-    + ["penetration_mm"]
+    + ["penetration_mm", "contact_normal_n"]
 )
 COLUMN = {name: i for i, name in enumerate(COLUMNS)}
 
@@ -34,6 +34,8 @@ DELTA_P = slice(COLUMN["dx_mm"], COLUMN["dthz_deg"] + 1)  # commanded Delta P, m
 DZ = COLUMN["dz_mm"]
 DTHZ = COLUMN["dthz_deg"]
 PENETRATION = COLUMN["penetration_mm"]  # deepest contact penetration of the period
+# Sum of the contacts' normal forces (MuJoCo's, not the sensor's): what the friction acts on.
+CONTACT_NORMAL = COLUMN["contact_normal_n"]
 
 
 @dataclass(kw_only=True)

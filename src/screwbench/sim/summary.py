@@ -7,7 +7,19 @@ from typing import Any
 
 import numpy as np
 
-from screwbench.sim.result import DEPTH, DTHZ, FORCE, FX, FY, FZ, MZ, PENETRATION, TIME, WRENCH
+from screwbench.sim.result import (
+    CONTACT_NORMAL,
+    DEPTH,
+    DTHZ,
+    FORCE,
+    FX,
+    FY,
+    FZ,
+    MZ,
+    PENETRATION,
+    TIME,
+    WRENCH,
+)
 
 
 def summarize_insertion(
@@ -62,6 +74,9 @@ def summarize_insertion(
         "mean_abs_fx_window_n": mean(FX, True),
         "mean_abs_fy_window_n": mean(FY, True),
         "mean_abs_mz_window_nm": mean(MZ, True),
+        # MuJoCo's contact normal forces, summed (not a sensor reading): the ablation of the
+        # normal-force change under the screw divides by it (docs/experiments.md).
+        "mean_contact_normal_window_n": mean(CONTACT_NORMAL),
         "mean_abs_force_window_n": float(np.linalg.norm(table[window][:, FORCE], axis=1).mean())
         if in_window
         else None,

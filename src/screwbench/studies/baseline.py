@@ -249,7 +249,8 @@ def _points(grid, repeats, rows, tolerance_pp) -> list[dict[str, Any]]:
 
 def ratio_stats(linear: list[dict], screw: list[dict]) -> dict[str, Any]:
     """R'_Fz of a grid point from its rows, as `compare` forms it (invalid runs never enter):
-    mean, std and 95 % t-interval of F_z(screw_i) / mean F_z(linear), in %; `reason` when
+    mean F_z(screw_i) / mean F_z(linear) in %, with the std and 95 % t-interval of the repeats'
+    paired ratios F_z(screw_i) / F_z(linear_i) (runs listed in repeat order); `reason` when
     there is no ratio or a run is not valid."""
     from scipy.stats import t
 
@@ -265,7 +266,15 @@ def ratio_stats(linear: list[dict], screw: list[dict]) -> dict[str, Any]:
                       "reason": reason or "no window F_z"}  # fmt: skip
     ratios = 100 * np.array(scr) / np.mean(lin)
     mean = float(ratios.mean())
-    std = float(ratios.std(ddof=1)) if len(ratios) > 1 else None
+    # The spread from each repeat's own screw / linear ratio: a repeat's runs share its draw
+    # (fixture error, sensor bias), which cancels in the pair but not across repeats.
+    paired = [
+        100 * s["mean_fz_window_n"] / r["mean_fz_window_n"]
+        for r, s in zip(linear, screw, strict=False)
+        if r not in bad and s not in bad and _has_fz(r) and _has_fz(s) and r["mean_fz_window_n"]
+    ]
+    spread = np.array(paired) if len(paired) > 1 else ratios
+    std = float(spread.std(ddof=1)) if len(spread) > 1 else None
     half = float(t.ppf(0.975, len(ratios) - 1) * std / math.sqrt(len(ratios))) if std else None
     ci = [mean - half, mean + half] if half is not None else None
     return out | {"mean_pct": mean, "std_pct": std, "ci95_pct": ci, "reason": reason}

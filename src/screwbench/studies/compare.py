@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import csv
 import json
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -81,17 +82,45 @@ class Comparison:
     files: list[str]
 
 
-def write_comparison(runs: list[RunRecord], out_dir: Path) -> Comparison:
-    """comparison.json, comparison.csv and the experiment's comparison figures in `out_dir`."""
+def scenario_value(summary: dict[str, Any], key: str) -> Any:
+    """The resolved value of a dotted scenario key ("controller.admittance_step_mm") of a run."""
+    node: Any = summary["scenario"]
+    for part in key.split("."):
+        node = node.get(part) if isinstance(node, dict) else None
+    return node
+
+
+def write_comparison(
+    runs: list[RunRecord], out_dir: Path, group_by: Sequence[str] = ()
+) -> Comparison:
+    """comparison.json, comparison.csv and the experiment's comparison figures in `out_dir`.
+
+    `group_by`: scenario keys (a grid's axes beyond strategy, r/h and speed) whose values each
+    get their own rows, the key's value in a column of its own, instead of being pooled.
+    """
     experiment = experiment_of(runs)
     out_dir.mkdir(parents=True, exist_ok=True)
-    rows = experiment.comparison_rows([r.summary for r in runs])
+    groups: dict[str, list[RunRecord]] = {}
+    for r in runs:
+        point = {k: scenario_value(r.summary, k) for k in group_by}
+        groups.setdefault(json.dumps(point), []).append(r)
+    rows, texts = [], []
+    for key, members in groups.items():
+        point = json.loads(key)
+        group_rows = [
+            {**point, **row} for row in experiment.comparison_rows([m.summary for m in members])
+        ]
+        rows += group_rows
+        header = ", ".join(f"{k} = {v}" for k, v in point.items())
+        table = experiment.format_comparison(group_rows)
+        texts.append(f"{header}\n{table}" if header else table)
     (out_dir / "comparison.json").write_text(json.dumps(rows, indent=2) + "\n")
     with open(out_dir / "comparison.csv", "w", newline="") as fh:
         writer = csv.DictWriter(fh, fieldnames=list(rows[0]))
         writer.writeheader()
         for r in rows:
-            writer.writerow({k: (";".join(v) if isinstance(v, list) else v) for k, v in r.items()})
+            writer.writerow(
+                {k: (";".join(map(str, v)) if isinstance(v, list) else v) for k, v in r.items()}
+            )
     figures = experiment.comparison_figures([(r.path, r.summary) for r in runs], out_dir)
-    text = experiment.format_comparison(rows)
-    return Comparison(rows, text, ["comparison.json", "comparison.csv", *figures])
+    return Comparison(rows, "\n\n".join(texts), ["comparison.json", "comparison.csv", *figures])

@@ -111,7 +111,14 @@ def run_grid(
     """
     scenario_path, out_dir = Path(scenario_path), Path(out_dir)
     check_folder(out_dir, "sweep")
-    jobs = [Job(name, tuple(ov)) for name, ov in grid_overrides(grid, repeats)]
+    # the grid's own axes as columns of results.* and, where they vary beyond r/h and speed, as
+    # groups of the comparison (the comparison's rows are per strategy, r/h and speed)
+    pooled = {R_OVER_H, "controller.strategy", "controller.insertion_speed_mm_s"}
+    columns = [k for k in grid if k != R_OVER_H]
+    jobs = [
+        Job(name, tuple(ov), {k: _value_of(ov, k) for k in columns})
+        for name, ov in grid_overrides(grid, repeats)
+    ]
     fingerprints = validate_jobs(scenario_path, jobs)  # every grid point, before any runs
     rows = run_jobs(
         scenario_path,
@@ -126,4 +133,14 @@ def run_grid(
         fingerprints=fingerprints,
     )
     records = [load_run(out_dir / "runs" / r["name"]) for r in rows if r["status"] != "failed"]
-    return write_comparison(records, out_dir)
+    varied = [k for k in grid if k not in pooled and len(grid[k]) > 1]
+    return write_comparison(records, out_dir, varied)
+
+
+def _value_of(overrides: Sequence[str], key: str) -> Any:
+    """The value a job's overrides give `key` (a number where it is one)."""
+    text = next(o.split("=", 1)[1] for o in overrides if o.split("=", 1)[0] == key)
+    try:
+        return float(text)
+    except ValueError:
+        return text

@@ -13,6 +13,7 @@ Writes report.md and a self-contained report.html (figures embedded), plus figur
 from __future__ import annotations
 
 import base64
+import dataclasses
 import html
 import json
 import time
@@ -33,6 +34,13 @@ from screwbench.scenario import shipped_scenarios
 from screwbench.sim.result import DEPTH, FZ, MZ
 from screwbench.studies.grid import grid_overrides
 from screwbench.studies.jobs import Job, run_jobs
+from screwbench.studies.scorecard import (
+    UNKNOWNS,
+    TableScore,
+    point_contact_score,
+    table4_score,
+    table5_score,
+)
 
 # Table 2's settings and the scenario of each.
 TABLE2_SCENARIOS = {
@@ -48,14 +56,33 @@ SPEEDS = [0.5, 1.0, 2.0]
 
 @dataclass(frozen=True)
 class Plan:
-    """How much of each family to run: repeats of Table 5 and of the speed study."""
+    """How much of each family to run: repeats of Table 5 (each draws its fixture error and
+    sensor bias: the scorecard's band), of the speed study, of each ablation, and of the
+    point-contact and interference benches (their repeats differ in the sensor only)."""
 
     table5_repeats: int
     speed_repeats: int
+    ablation_repeats: int = 10
+    bench_repeats: int = 1
 
     @classmethod
-    def of(cls, quick: bool) -> Plan:
-        return cls(3, 1) if quick else cls(10, 3)
+    def of(cls, quick: bool, repeats: int | None = None) -> Plan:
+        plan = cls(10, 1, 5, 1) if quick else cls(100, 3, 10, 3)
+        if repeats is not None:
+            plan = dataclasses.replace(
+                plan, table5_repeats=repeats, ablation_repeats=min(repeats, plan.ablation_repeats)
+            )
+        return plan
+
+
+# The ablation (docs/experiments.md): each candidate cause of the paper's departures from its
+# theory switched off in turn, on the same draws as the full model.
+ABLATIONS = {
+    "twist loss (sensor and grasp torsion x100)": ["cell.tool_torsion_scale=100"],
+    "friction anisotropy (isotropic mu)": ["cell.friction_anisotropy=1.0"],
+    "axis offset (peg centred in the gripper)": ["misalignment.draw_peg_offset_mm=null"],
+}
+NORMAL_FORCE_ABLATION = "normal-force change under the screw (F_z scaled by N_linear / N_screw)"
 
 
 def _summaries(rows: list[dict[str, Any]]) -> dict[str, dict[str, Any]]:
@@ -69,9 +96,11 @@ def _family(
     out: Path,
     workers: int | None,
     progress: Callable[[str], None] | None,
+    extra: tuple[str, ...] = (),
 ) -> dict[str, dict[str, Any]]:
-    """Run (or reuse) a grid of `scenario` (`analysis.grid_overrides`: r/h 0 is linear)."""
-    jobs = [Job(name, tuple(overrides)) for name, overrides in grid_overrides(grid, repeats)]
+    """Run (or reuse) a grid of `scenario` (`analysis.grid_overrides`: r/h 0 is linear), with
+    the overrides `extra` on every run."""
+    jobs = [Job(name, (*extra, *overrides)) for name, overrides in grid_overrides(grid, repeats)]
     rows = run_jobs(
         scenario,
         jobs,
@@ -101,14 +130,22 @@ def run_families(
 
     scenarios = shipped_scenarios()
 
-    def family(file: str, grid: dict[str, list[Any]], folder: str, repeats: int = 1):
-        return _family(scenarios / file, grid, repeats, runs / folder, workers, progress)
+    def family(file, grid, folder, repeats=1, extra=()):
+        return _family(scenarios / file, grid, repeats, runs / folder, workers, progress, extra)
 
     k = "controller.r_over_h"
+    bench = plan.bench_repeats
     results: dict[str, Any] = {
-        "table1": family("point_contact.yaml", {k: list(PAPER_TABLE1)}, "table1"),
+        "table1": family("point_contact.yaml", {k: list(PAPER_TABLE1)}, "table1", bench),
+        "table1_isotropic": family(
+            "point_contact.yaml",
+            {k: list(PAPER_TABLE1)},
+            "table1_isotropic",
+            1,
+            ("cell.friction_anisotropy=1.0",),
+        ),
         "table2": {
-            setting: family(file, {k: list(paper)}, f"table2_{file.removesuffix('.yaml')}")
+            setting: family(file, {k: list(paper)}, f"table2_{file.removesuffix('.yaml')}", bench)
             for setting, (file, paper) in PAPER_TABLE2.items()
         },
     }
@@ -119,6 +156,16 @@ def run_families(
     results["table5"] = family("table5.yaml", {k: TABLE5_R_OVER_H}, "table5", plan.table5_repeats)
     speeds = {"controller.insertion_speed_mm_s": [0.5, 2.0], k: TABLE5_R_OVER_H}
     results["speeds"] = family("table5.yaml", speeds, "speeds", plan.speed_repeats)
+    results["ablations"] = {
+        name: family(
+            "table5.yaml",
+            {k: TABLE5_R_OVER_H},
+            f"ablation_{i}",
+            plan.ablation_repeats,
+            tuple(overrides),
+        )
+        for i, (name, overrides) in enumerate(ABLATIONS.items())
+    }
     return results
 
 
@@ -328,6 +375,184 @@ def _fig_clearance(out: Path, path: Path) -> None:
     plt.close(fig)
 
 
+# --- scorecard, unknowns, ablation ---------------------------------------------------------
+
+
+def scores(results: dict[str, Any]) -> list[TableScore]:
+    """The scorecard of Tables 1, 2, 4, 5 (`studies.scorecard`)."""
+    out = [point_contact_score("Table 1", results["table1"].values(), PAPER_TABLE1)]
+    for setting, (_, rows) in PAPER_TABLE2.items():
+        out.append(
+            point_contact_score(f"Table 2, {setting}", results["table2"][setting].values(), rows)
+        )
+    out.append(table4_score(results["taper"].values()))
+    out.append(table5_score(results["table5"].values()))
+    return out
+
+
+SCORE_SUMMARY_HEADER = [
+    "table",
+    "quantity",
+    "RMS sim - measured (pp)",
+    "RMS theory - measured (pp)",
+    "measured inside the sim's 95 % band",
+    "calibrated",
+]
+SCORE_HEADER = ["row", "measured", "theory", "sim mean", "sim 95 % band", "inside", "repeats"]
+
+
+def _score_summary_rows(table_scores: list[TableScore]) -> list[list[Any]]:
+    rows = []
+    for t in table_scores:
+        inside, n = t.inside
+        rows.append(
+            [
+                t.table,
+                t.quantity,
+                t.rms_sim,
+                t.rms_theory,
+                f"{inside} of {n}",
+                "; ".join(t.calibrated) or "-",
+            ]
+        )
+    return rows
+
+
+def _score_rows(t: TableScore) -> list[list[Any]]:
+    return [
+        [
+            r.label + (" (calibrated)" if r.note == "calibrated" else ""),
+            r.measured,
+            r.theory,
+            r.sim,
+            None if r.band is None else f"{r.band[0]:.4g} .. {r.band[1]:.4g}",
+            {True: "yes", False: "no", None: "-"}[r.inside],
+            r.repeats,
+        ]
+        for r in t.rows
+    ]
+
+
+UNKNOWNS_HEADER = ["quantity", "value or range", "source", "kind"]
+
+
+def ablation_rows(results: dict[str, Any], plan: Plan) -> list[list[Any]]:
+    """Per cause switched off: Table 5's R'_Fz per r/h and RMS against the paper (same draws
+    as the full model's first repeats), and Table 1's for the anisotropy."""
+    subset = [
+        s
+        for s in results["table5"].values()
+        if s["scenario"]["run"]["seed"] < plan.ablation_repeats
+    ]
+    cases = [("none (the full model)", table5_score(subset))]
+    cases += [(name, table5_score(fam.values())) for name, fam in results["ablations"].items()]
+    cases.append((NORMAL_FORCE_ABLATION, table5_score(subset, hold_normal_force=True)))
+    t1_full = point_contact_score("Table 1", results["table1"].values(), PAPER_TABLE1)
+    t1_iso = point_contact_score("Table 1", results["table1_isotropic"].values(), PAPER_TABLE1)
+    rows = []
+    for name, score in cases:
+        by = {r.label: r for r in score.rows}
+        t1 = t1_iso if name.startswith("friction anisotropy") else t1_full
+        rows.append(
+            [
+                name,
+                by["linear F_z (N)"].sim,
+                *[by[f"r/h {k:g}"].sim for k in PAPER_TABLE5],
+                score.rms_sim,
+                t1.rms_sim,
+                float(np.median([r.sim for r in t1.rows if r.sim is not None])),
+            ]
+        )
+    return rows
+
+
+ABLATION_HEADER = [
+    "cause switched off",
+    "linear F_z (N)",
+    *[f"R' r/h {k:g} (%)" for k in PAPER_TABLE5],
+    "Table 5 RMS vs paper (pp)",
+    "Table 1 k'/k RMS vs paper (pp)",
+    "Table 1 median k'/k (%)",
+]
+
+
+def _fig_wrench_vs_depth(
+    runs: list[tuple[str, np.ndarray, str, str]], title: str, path: Path
+) -> None:
+    """Fig. 19 / 20: the six wrench components against depth, runs overlaid, stages marked."""
+    from screwbench.sim.result import WRENCH
+
+    fig, axes = plt.subplots(3, 2, figsize=(11, 8), dpi=100, sharex=True)
+    names = ["F_x (N)", "F_y (N)", "F_z (N)", "M_x (N m)", "M_y (N m)", "M_z (N m)"]
+    linear = next(t for _, t, _, style in runs if style == "--")
+    rim_in = 0.7  # mm: the rim below the walls' top (end of the chamfer crossing)
+    pushed = np.flatnonzero((linear[:, DEPTH] > rim_in) & (linear[:, FZ] < -1.0))
+    contact = float(linear[pushed[0], DEPTH]) if len(pushed) else rim_in
+    for i, ax in enumerate(axes.T.ravel()):
+        for label, table, color, style in runs:
+            ax.plot(
+                table[:, DEPTH], table[:, WRENCH][:, i], style, color=color, lw=0.6, label=label
+            )
+        for x0, x1, text in ((-1.0, rim_in, "I"), (rim_in, contact, "II"), (contact, 30.0, "III")):
+            ax.axvspan(x0, x1, color={"I": "0.85", "II": "0.95", "III": "0.9"}[text], zorder=0)
+            ax.text(
+                0.5 * (x0 + x1),
+                0.9,
+                text,
+                transform=ax.get_xaxis_transform(),
+                ha="center",
+                fontsize=7,
+            )
+        ax.set_ylabel(names[i])
+        ax.grid(alpha=0.3)
+        ax.set_xlim(-1.5, 30.5)
+    for ax in axes[-1]:
+        ax.set_xlabel("depth (mm): I chamfer crossing, II small contact, III large contact")
+    axes[0, 0].legend(fontsize=7, ncol=2)
+    fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+
+
+def _run_of(
+    folder: Path, summaries: dict[str, dict[str, Any]], speed: float, k: float
+) -> np.ndarray:
+    """The timeseries of the first repeat at (speed, r/h) of a family."""
+    for name, s in summaries.items():
+        c = s["scenario"]["controller"]
+        k_run = 0.0 if c["strategy"] == "linear" else float(c["r_over_h"])
+        if (
+            s["scenario"]["run"]["seed"] == 0
+            and float(c["insertion_speed_mm_s"]) == speed
+            and k_run == k
+        ):
+            return _timeseries(folder / name)
+    raise KeyError(f"no run at v_a {speed} and r/h {k} in {folder}")
+
+
+def _fig_19_20(out: Path, results: dict[str, Any], figs: Path) -> None:
+    t5, sp = out / "runs" / "table5" / "runs", out / "runs" / "speeds" / "runs"
+    runs19 = []
+    for speed, color in ((0.5, "C0"), (1.0, "C1"), (2.0, "C2")):
+        folder, fam = (t5, results["table5"]) if speed == 1.0 else (sp, results["speeds"])
+        runs19.append((f"linear {speed:g} mm/s", _run_of(folder, fam, speed, 0.0), color, "--"))
+        runs19.append(
+            (f"screw r/h 1, {speed:g} mm/s", _run_of(folder, fam, speed, 1.0), color, "-")
+        )
+    _fig_wrench_vs_depth(
+        runs19, "Fig. 19: linear (dashed) and screw r/h 1 at v_a 0.5, 1, 2 mm/s", figs / "fig19.png"
+    )
+    runs20 = [("linear", _run_of(t5, results["table5"], 1.0, 0.0), "k", "--")]
+    for k, color in zip(PAPER_TABLE5, ("C0", "C1", "C2", "C3"), strict=True):
+        runs20.append((f"screw r/h {k:g}", _run_of(t5, results["table5"], 1.0, k), color, "-"))
+    _fig_wrench_vs_depth(
+        runs20,
+        "Fig. 20: linear (dashed) and screw at r/h 0.6, 1, 1.5, 2, v_a 1 mm/s",
+        figs / "fig20.png",
+    )
+
+
 # --- output --------------------------------------------------------------------------------
 
 
@@ -352,7 +577,14 @@ def _md_table(header: list[str], rows: list[list[Any]]) -> str:
 def _html_table(header: list[str], rows: list[list[Any]]) -> str:
     head = "".join(f"<th>{html.escape(h)}</th>" for h in header)
     body = "".join(
-        "<tr>" + "".join(f"<td>{html.escape(_cell(v))}</td>" for v in row) + "</tr>" for row in rows
+        "<tr>"
+        + "".join(
+            f"<td{'' if isinstance(v, int | float) or v is None else ' class=t'}>"
+            f"{html.escape(_cell(v))}</td>"
+            for v in row
+        )
+        + "</tr>"
+        for row in rows
     )
     return f"<table><tr>{head}</tr>{body}</table>"
 
@@ -367,6 +599,7 @@ def write_report(out: Path, results: dict[str, Any], plan: Plan, elapsed_s: floa
     _fig_point_contact(results, figs / "mu_vs_r_over_h.png")
     _fig_interference(out, figs / "interference_vs_depth.png")
     _fig_clearance(out, figs / "fz_vs_depth_clearance.png")
+    _fig_19_20(out, results, figs)
     intro = (
         f"Generated by `screwbench report{' --quick' if plan.table5_repeats < 10 else ''}` "
         f"in {elapsed_s:.0f} s. Paper: 'Screw Insertion Method in Peg-in-Hole Assembly for "
@@ -379,7 +612,51 @@ def write_report(out: Path, results: dict[str, Any], plan: Plan, elapsed_s: floa
 
 def _sections(results: dict[str, Any], plan: Plan) -> list[Section]:
     """(heading, text, [(header, rows)], figure) of each section of the report."""
+    table_scores = scores(results)
     return [
+        (
+            "Scorecard: simulation, the paper's measurements and its theory",
+            "Per table the RMS of (simulation - measurement) and of (theory - measurement), and "
+            "how many measurements lie inside the simulation's 95 % band (Table 5: what the "
+            "paper's 10-repeat ratio of means gives over 2000 resamples of the simulated repeats, "
+            "each drawing its fixture error and sensor bias; Tables 1, 2, 4: mean +- 1.96 sd of "
+            "the repeats, which differ in the sensor only). Two scalars are calibrated, each "
+            "against one measurement, marked below; everything else is predicted "
+            "(docs/experiments.md).",
+            [(SCORE_SUMMARY_HEADER, _score_summary_rows(table_scores))]
+            + [([f"{t.table}: row", *SCORE_HEADER[1:]], _score_rows(t)) for t in table_scores],
+            None,
+        ),
+        (
+            "What the paper does not give",
+            "Every unknown: its value or range, the source, and whether it is set from a source, "
+            "drawn per repeat, or calibrated (at most two).",
+            [(UNKNOWNS_HEADER, [list(u) for u in UNKNOWNS])],
+            None,
+        ),
+        (
+            f"Ablation: each candidate cause switched off ({plan.ablation_repeats} repeats, "
+            "the same draws)",
+            "Twist loss: the sensor's and the grasp's torsion made 100x stiffer. Anisotropy: "
+            "isotropic friction (Table 1 run again). Normal-force change: each screw run's F_z "
+            "divided by its own contact normal force and multiplied by its repeat's linear one "
+            "(MuJoCo's contact forces). Axis offset: the peg centred in the gripper.",
+            [(ABLATION_HEADER, ablation_rows(results, plan))],
+            None,
+        ),
+        (
+            "Fig. 19: the wrench against depth at three speeds",
+            "First repeat of each; stages: I chamfer crossing (top face to the rim inside the "
+            "bore), II small contact, III large contact (from the linear push exceeding 1 N).",
+            [],
+            "fig19.png",
+        ),
+        (
+            "Fig. 20: the wrench against depth at four r/h",
+            "First repeat of each, v_a = 1 mm/s.",
+            [],
+            "fig20.png",
+        ),
         (
             "Table 1: point contact, 30 mm aluminium peg, v_a = 0.1 mm/s",
             "Eq. 40 applied to the F/T readings of a slide along a plane tilted beta0 = 0.5 deg "
@@ -410,8 +687,8 @@ def _sections(results: dict[str, Any], plan: Plan) -> list[Section]:
         ),
         (
             f"Table 5: clearance fit, v_a = 1 mm/s, {plan.table5_repeats} seeded repeats",
-            "Mean F_z over 22-28 mm; R_Fz = screw / linear; std over the repeats (seeded sensor "
-            "noise and fixturing scatter).",
+            "Mean F_z over 22-28 mm; R_Fz = screw / linear; std of the paired ratios (each "
+            "repeat's screw over its own linear run: the same drawn fixture error and sensor).",
             [(TABLE5_HEADER, _ratios(results["table5"], 1.0))],
             "fz_vs_depth_clearance.png",
         ),
@@ -435,7 +712,8 @@ def _write_pages(out: Path, figs: Path, intro: str, sections: list[Section]) -> 
         "<!doctype html><html><head><meta charset='utf-8'>",
         f"<title>{title}</title><style>body{{font-family:sans-serif;max-width:1200px;margin:auto}}"
         "table{border-collapse:collapse;font-size:12px;margin:8px 0}"
-        "td,th{border:1px solid #bbb;padding:2px 6px;text-align:right}</style></head><body>",
+        "td,th{border:1px solid #bbb;padding:2px 6px;text-align:right}td.t{text-align:left}"
+        "</style></head><body>",
         f"<h1>{title}</h1><p>{html.escape(intro)}</p>",
     ]
     for heading, text, tables, fig in sections:
@@ -472,15 +750,26 @@ def _headline(results: dict[str, Any], plan: Plan) -> dict[str, Any]:
             v: [r[5] for r in _ratios(results["speeds"], v)[1:]] for v in SPEEDS[::2]
         },
         "table5_repeats": plan.table5_repeats,
+        "scorecard": [t.to_dict() for t in scores(results)],
+        "ablation": [
+            dict(zip(ABLATION_HEADER, row, strict=True)) for row in ablation_rows(results, plan)
+        ],
     }
 
 
-def build_report(out: Path, quick: bool = False, workers: int | None = None, progress=None) -> Path:
+def build_report(
+    out: Path,
+    quick: bool = False,
+    workers: int | None = None,
+    progress=None,
+    repeats: int | None = None,
+) -> Path:
     """Run or reuse the families and write the report into the report folder `out` (new,
     empty, or a screwbench report folder: `outputs.folders`). A finished run is reused only if
-    its fingerprint still matches (`studies.jobs`)."""
+    its fingerprint still matches (`studies.jobs`). `repeats`: Table 5's repeats (default 100,
+    10 with `quick`)."""
     start = time.perf_counter()
     out = claim_folder(Path(out), "report")
-    plan = Plan.of(quick)
+    plan = Plan.of(quick, repeats)
     results = run_families(out, plan, workers, progress)
     return write_report(out, results, plan, time.perf_counter() - start)

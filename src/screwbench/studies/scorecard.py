@@ -1,0 +1,342 @@
+"""The scorecard: simulation against the paper's measurements and its theory, per table.
+
+Per row: the paper's measurement, the paper's theory, the simulation's mean over the repeats
+and the 95 % band of what the paper's own procedure would have measured in the simulated cell;
+per table: RMS(sim - measured), RMS(theory - measured) and how many measurements lie inside the
+band. Which numbers were calibrated (`CALIBRATED`) is marked; everything else is predicted from
+the parameters of docs/cell_parameters.md and the draws of `UNKNOWNS`.
+
+Table 5's band: the paper took the ratio of F_z means over 10 repeats; each simulated repeat
+draws its own fixture error and sensor bias, so the band is the 2.5-97.5 % range of that ratio
+over 2000 resamples of 10 repeats (linear and screw of a repeat share its draw). With fewer than
+10 repeats the resamples take them all. Tables 1, 2 and 4: the repeats differ in the sensor's
+noise, bias and drift only; the band is mean +- 1.96 sd of the repeats (a point with one).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from screwbench import paper, theory
+
+BOOTSTRAP = 2000
+PAPER_REPEATS = 10
+
+# Every quantity the paper does not give: (quantity, value or range, source, kind), kind one of
+# "set" (from a source), "drawn" (per repeat, from the range), "calibrated" (one scalar each,
+# against one named measurement: at most two).
+UNKNOWNS: list[tuple[str, str, str, str]] = [
+    (
+        "hole tilt (Table 5)",
+        "U(0.1, 0.3) deg, azimuth U(0, 360)",
+        "below 0.1 deg no contact before 22 mm, above 0.3 the entry wedge jams "
+        "(docs/controller.md); untaught hole 0.1-0.5 deg (docs/cell_parameters.md)",
+        "drawn",
+    ),
+    (
+        "hole offset (Table 5)",
+        "|.| U(0, 0.05) mm",
+        "taught hole: IRB 1200 repeatability +-0.025 mm plus fixture",
+        "drawn",
+    ),
+    (
+        "peg offset in the gripper, d of Eq. 26 (Table 5)",
+        "|.| U(0, 0.03) mm",
+        "assumption: a parallel gripper's centring",
+        "drawn",
+    ),
+    (
+        "sensor bias, drift, noise",
+        "sd 0.03 N, 0.002 N/s, 0.05 N",
+        "resolution FS / 5200 of ATI Gamma-class sensors (docs/cell_parameters.md)",
+        "drawn",
+    ),
+    (
+        "admittance step T_s (the unit of Eq. 41's K_e)",
+        "0.52 mm of insertion",
+        "Table 5's linear F_z = -11.12 N (100 repeats each: 0.5 mm gave -10.62 N, "
+        "0.535 mm -11.47 N; interpolated)",
+        "calibrated",
+    ),
+    (
+        "friction anisotropy mu_lay / mu_across",
+        "0.96",
+        "Table 1's median k'/k = 0.934 (simulated at 1.0: 1.018); across/along 1.00-1.10 "
+        "(docs/cell_parameters.md)",
+        "calibrated",
+    ),
+    (
+        "friction mu",
+        "Al/Al 0.15 (Table 5), 0.135 (Table 1), 0.130 (Table 2 slow); steel 0.139, 0.135",
+        "the paper's own point-contact rows: sqrt(mu_a^2 + mu_t^2)",
+        "set",
+    ),
+    (
+        "control period, set-point ramp",
+        "12 ms",
+        "EGM cycle 4 ms, path corrections every 24-48 ms (ABB 3HAC073318-001); R' moves "
+        "< 0.3 pp over 4-24 ms",
+        "set",
+    ),
+    (
+        "arm, sensor and gripper stiffness",
+        "docs/cell_parameters.md",
+        "Manutec r3 / iiwa scaling, ATI Gamma class, finger beams",
+        "set",
+    ),
+    (
+        "chamfers, edge rounds, peg length",
+        "0.5 / 1 mm chamfers, 0.1 / 0.2 mm rounds, 80 mm",
+        "assumptions (docs/cell_parameters.md)",
+        "set",
+    ),
+    ("rubber modulus (Table 4)", "E_p 4.43 MPa, nu 0.49", "65 Shore A, Gent's relation", "set"),
+]
+CALIBRATED = {
+    ("table5", "linear F_z"): "admittance step T_s = 0.52 mm of insertion",
+    ("table1", "median k'/k"): "friction anisotropy 0.96",
+}
+
+
+@dataclass(frozen=True, kw_only=True)
+class ScoreRow:
+    """One row of a table's scorecard (percent)."""
+
+    label: str
+    measured: float | None
+    theory: float | None
+    sim: float | None
+    band: tuple[float, float] | None
+    repeats: int
+    note: str = ""
+
+    @property
+    def inside(self) -> bool | None:
+        if self.measured is None or self.band is None:
+            return None
+        return self.band[0] <= self.measured <= self.band[1]
+
+
+@dataclass(frozen=True, kw_only=True)
+class TableScore:
+    """A table's rows and their summary."""
+
+    table: str
+    quantity: str
+    rows: list[ScoreRow]
+    calibrated: list[str] = field(default_factory=list)
+
+    def _diffs(self, attr: str) -> list[float]:
+        return [
+            getattr(r, attr) - r.measured
+            for r in self.rows
+            if r.measured is not None and getattr(r, attr) is not None
+        ]
+
+    @property
+    def rms_sim(self) -> float | None:
+        d = self._diffs("sim")
+        return math.sqrt(np.mean(np.square(d))) if d else None
+
+    @property
+    def rms_theory(self) -> float | None:
+        d = self._diffs("theory")
+        return math.sqrt(np.mean(np.square(d))) if d else None
+
+    @property
+    def inside(self) -> tuple[int, int]:
+        flags = [r.inside for r in self.rows if r.inside is not None]
+        return sum(flags), len(flags)
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "table": self.table,
+            "quantity": self.quantity,
+            "rms_sim_pp": self.rms_sim,
+            "rms_theory_pp": self.rms_theory,
+            "inside_band": list(self.inside),
+            "calibrated": self.calibrated,
+            "rows": [
+                {
+                    "label": r.label,
+                    "measured": r.measured,
+                    "theory": r.theory,
+                    "sim": r.sim,
+                    "band": list(r.band) if r.band else None,
+                    "inside": r.inside,
+                    "repeats": r.repeats,
+                    "note": r.note,
+                }
+                for r in self.rows
+            ],
+        }
+
+
+def _usable(s: dict[str, Any]) -> bool:
+    return s.get("valid", True) and s.get("mean_fz_window_n") is not None
+
+
+def table5_score(
+    summaries: Iterable[dict[str, Any]], *, hold_normal_force: bool = False, seed: int = 0
+) -> TableScore:
+    """Table 5's R'_Fz per r/h from a table5 family (run names from `grid_overrides`).
+
+    Args:
+        summaries: the family's summaries.
+        hold_normal_force: the ablation of the normal-force change: each screw run's F_z is
+            scaled by its repeat's linear contact normal force over its own (MuJoCo's contact
+            forces, `mean_contact_normal_window_n`), leaving the friction coefficient's change.
+        seed: the bootstrap's generator seed.
+    """
+    by = {}
+    for s in summaries:
+        k = float(s["scenario"]["controller"]["r_over_h"])
+        if s["scenario"]["controller"]["strategy"] == "linear":
+            k = 0.0
+        by[(k, int(s["scenario"]["run"]["seed"]))] = s
+    seeds = sorted({seed_ for _, seed_ in by})
+    rng = np.random.default_rng(seed)
+    rows = []
+    linear = {i: by[(0.0, i)] for i in seeds if (0.0, i) in by and _usable(by[(0.0, i)])}
+    fz_lin = [linear[i]["mean_fz_window_n"] for i in linear]
+    rows.append(
+        ScoreRow(
+            label="linear F_z (N)",
+            measured=paper.TABLE5_LINEAR_FZ_N,
+            theory=None,
+            sim=float(np.mean(fz_lin)) if fz_lin else None,
+            band=_band_of_means(np.array(fz_lin), rng) if fz_lin else None,
+            repeats=len(fz_lin),
+            note="calibrated",
+        )
+    )
+    for k, measured in paper.TABLE5.items():
+        pairs = []
+        for i in seeds:
+            s = by.get((k, i))
+            if s is None or i not in linear or not _usable(s):
+                continue
+            fz = s["mean_fz_window_n"]
+            if hold_normal_force:
+                n_lin = linear[i].get("mean_contact_normal_window_n")
+                n_scr = s.get("mean_contact_normal_window_n")
+                if n_lin and n_scr:
+                    fz *= n_lin / n_scr
+            pairs.append((linear[i]["mean_fz_window_n"], fz))
+        if not pairs:
+            rows.append(
+                ScoreRow(
+                    label=f"r/h {k:g}",
+                    measured=measured,
+                    theory=100 * theory.axial_force_ratio(k),
+                    sim=None,
+                    band=None,
+                    repeats=0,
+                    note="no usable repeat",
+                )
+            )
+            continue
+        lin, scr = np.array(pairs).T
+        rows.append(
+            ScoreRow(
+                label=f"r/h {k:g}",
+                measured=measured,
+                theory=100 * theory.axial_force_ratio(k),
+                sim=100 * scr.mean() / lin.mean(),
+                band=_band_of_ratios(lin, scr, rng),
+                repeats=len(pairs),
+            )
+        )
+    return TableScore(
+        table="Table 5",
+        quantity="R'_Fz (%): mean F_z screw / mean F_z linear, 22-28 mm, v_a 1 mm/s",
+        rows=rows,
+        calibrated=["linear F_z: " + CALIBRATED[("table5", "linear F_z")]],
+    )
+
+
+def _resample(n: int, rng: np.random.Generator) -> np.ndarray:
+    """Indices of `BOOTSTRAP` experiments of 10 repeats (all `n` if fewer), with replacement."""
+    return rng.integers(0, n, size=(BOOTSTRAP, min(PAPER_REPEATS, n)))
+
+
+def _band_of_ratios(lin: np.ndarray, scr: np.ndarray, rng) -> tuple[float, float]:
+    idx = _resample(len(lin), rng)
+    ratios = 100 * scr[idx].mean(axis=1) / lin[idx].mean(axis=1)
+    return float(np.percentile(ratios, 2.5)), float(np.percentile(ratios, 97.5))
+
+
+def _band_of_means(values: np.ndarray, rng) -> tuple[float, float]:
+    means = values[_resample(len(values), rng)].mean(axis=1)
+    return float(np.percentile(means, 2.5)), float(np.percentile(means, 97.5))
+
+
+def _spread(values: list[float]) -> tuple[float, tuple[float, float] | None]:
+    mean = float(np.mean(values))
+    if len(values) < 2:
+        return mean, (mean, mean)
+    sd = float(np.std(values, ddof=1))
+    return mean, (mean - 1.96 * sd, mean + 1.96 * sd)
+
+
+def point_contact_score(
+    table: str, summaries: Iterable[dict[str, Any]], paper_rows: dict[float, tuple]
+) -> TableScore:
+    """k'/k (%) per r/h of a point-contact family (Tables 1, 2): Eq. 40 from the sensor."""
+    by: dict[float, list[dict[str, Any]]] = {}
+    for s in summaries:
+        by.setdefault(float(s["scenario"]["controller"]["r_over_h"]), []).append(s)
+    rows = []
+    for k, (_, _, k_paper) in paper_rows.items():
+        runs = [s for s in by.get(k, []) if s.get("k_measured") is not None]
+        values = [100 * s["k_measured"] / k for s in runs]
+        sim, band = _spread(values) if values else (None, None)
+        theory_k = runs[0]["k_theory"] if runs else k
+        rows.append(
+            ScoreRow(
+                label=f"k {k:g}",
+                measured=100 * k_paper / k,
+                theory=100 * theory_k / k,
+                sim=sim,
+                band=band,
+                repeats=len(values),
+            )
+        )
+    cal = ["median k'/k: " + CALIBRATED[("table1", "median k'/k")]] if table == "Table 1" else []
+    return TableScore(
+        table=table, quantity="k'/k (%) (Eq. 40 from the sensor)", rows=rows, calibrated=cal
+    )
+
+
+def table4_score(summaries: Iterable[dict[str, Any]]) -> TableScore:
+    """h'_W / h_W (%) per r/h of the taper peg's family (Table 4); theory 100 %."""
+    by: dict[float, list[dict[str, Any]]] = {}
+    for s in summaries:
+        c = s["scenario"]["controller"]
+        by.setdefault(0.0 if c["strategy"] == "linear" else float(c["r_over_h"]), []).append(s)
+    rows = []
+    for k, (_, _, hw_paper, h_paper) in paper.TABLE4.items():
+        if k == 0:
+            continue
+        values = [
+            100 * s["h_w_mm"] / s["h_w_theory_mm"]
+            for s in by.get(k, [])
+            if s.get("h_w_mm") is not None and s.get("h_w_theory_mm")
+        ]
+        sim, band = _spread(values) if values else (None, None)
+        rows.append(
+            ScoreRow(
+                label=f"r/h {k:g}",
+                measured=100 * hw_paper / h_paper,
+                theory=100.0,
+                sim=sim,
+                band=band,
+                repeats=len(values),
+            )
+        )
+    return TableScore(table="Table 4", quantity="h'_W / h_W (%) of the taper peg", rows=rows)
