@@ -6,7 +6,7 @@
 #
 # Two choices make this a test of the paper's Section III claim (docs/jamming.md):
 # - The rotational admittance turns the peg into line 10x faster than Table 5's (k_theta 0.03
-#   deg/(N m) per 0.5 mm step; loop gain 0.24 < 1), so that whether a tilted peg jams is decided
+#   deg/(N m) per admittance step; loop gain 0.24 < 1), so that whether a tilted peg jams is decided
 #   by friction at the two-point contact, not by how fast the controller can turn it
 #   (jam_rate_table5.yaml shows that other regime: there linear and screw tie).
 # - "screw" is driven: Eq. 42 turns by the programmed v_a T, so the arm keeps turning the peg

@@ -1,4 +1,4 @@
-# Jam-rate study at Table 5's own gains (k_theta = 0.003 deg/(N m) per 0.5 mm step), where the
+# Jam-rate study at Table 5's own gains (k_theta = 0.003 deg/(N m) per admittance step), where the
 # rotational admittance turns the peg into line at only 0.006 deg/s per N m: jams are decided
 # by that race, not by friction, and the screw cannot do better than linear (docs/jamming.md).
 # Run with:  screwbench sweep scenarios/jam_rate_table5.yaml
