@@ -26,6 +26,7 @@ import numpy as np
 
 from screwbench import paper, theory
 from screwbench.errors import RunsFailedError
+from screwbench.experiments.base import run_r_over_h, run_speed
 from screwbench.experiments.clearance import Clearance
 from screwbench.outputs.folders import claim_folder
 from screwbench.outputs.plots import plt
@@ -520,13 +521,7 @@ def _run_of(
 ) -> np.ndarray:
     """The timeseries of the first repeat at (speed, r/h) of a family."""
     for name, s in summaries.items():
-        c = s["scenario"]["controller"]
-        k_run = 0.0 if c["strategy"] == "linear" else float(c["r_over_h"])
-        if (
-            s["scenario"]["run"]["seed"] == 0
-            and float(c["insertion_speed_mm_s"]) == speed
-            and k_run == k
-        ):
+        if s["scenario"]["run"]["seed"] == 0 and run_speed(s) == speed and run_r_over_h(s) == k:
             return _timeseries(folder / name)
     raise KeyError(f"no run at v_a {speed} and r/h {k} in {folder}")
 

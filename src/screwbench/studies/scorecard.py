@@ -23,6 +23,7 @@ from typing import Any
 import numpy as np
 
 from screwbench import paper, theory
+from screwbench.experiments.base import run_r_over_h
 
 BOOTSTRAP = 2000
 PAPER_REPEATS = 10
@@ -193,12 +194,7 @@ def table5_score(
             forces, `mean_contact_normal_window_n`), leaving the friction coefficient's change.
         seed: the bootstrap's generator seed.
     """
-    by = {}
-    for s in summaries:
-        k = float(s["scenario"]["controller"]["r_over_h"])
-        if s["scenario"]["controller"]["strategy"] == "linear":
-            k = 0.0
-        by[(k, int(s["scenario"]["run"]["seed"]))] = s
+    by = {(run_r_over_h(s), int(s["scenario"]["run"]["seed"])): s for s in summaries}
     seeds = sorted({seed_ for _, seed_ in by})
     rng = np.random.default_rng(seed)
     rows = []
@@ -317,8 +313,7 @@ def table4_score(summaries: Iterable[dict[str, Any]]) -> TableScore:
     """h'_W / h_W (%) per r/h of the taper peg's family (Table 4); theory 100 %."""
     by: dict[float, list[dict[str, Any]]] = {}
     for s in summaries:
-        c = s["scenario"]["controller"]
-        by.setdefault(0.0 if c["strategy"] == "linear" else float(c["r_over_h"]), []).append(s)
+        by.setdefault(run_r_over_h(s), []).append(s)
     rows = []
     for k, (_, _, hw_paper, h_paper) in paper.TABLE4.items():
         if k == 0:
