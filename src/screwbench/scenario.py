@@ -123,6 +123,10 @@ class MisalignmentSection:
         `hole_tilt_deg`, and so on (a set value wins; summary.json notes it)."""
         return [d for d, what in DRAWN.items() if getattr(self, d) is not None and self._set(what)]
 
+    def drawn(self, name: str) -> bool:
+        """Whether the range `name` (a key of `DRAWN`) is drawn: given, and not overridden."""
+        return getattr(self, name) is not None and not self._set(DRAWN[name])
+
     def _set(self, what: str) -> bool:
         value = getattr(self, what)
         return any(value) if isinstance(value, tuple) else value != 0
@@ -513,14 +517,13 @@ class Scenario:
         offset = np.array(m.hole_offset_mm) * 1e-3
         azimuth = math.radians(m.hole_tilt_azimuth_deg)
         tilt = math.radians(m.hole_tilt_deg)
-        overridden = m.overridden_draws()
         if m.draw_tilt_deg is not None or m.draw_offset_mm is not None:
             draw = np.random.default_rng([self.run.seed, 0xD2A3])  # its own stream
             tilt_draw = math.radians(draw.uniform(*(m.draw_tilt_deg or (0.0, 0.0))))
             azimuth_draw = draw.uniform(0.0, 2 * math.pi)
-            if m.draw_tilt_deg is not None and "draw_tilt_deg" not in overridden:
+            if m.drawn("draw_tilt_deg"):
                 tilt, azimuth = tilt_draw, azimuth_draw
-            if m.draw_offset_mm is not None and "draw_offset_mm" not in overridden:
+            if m.drawn("draw_offset_mm"):
                 size, direction = (
                     draw.uniform(*m.draw_offset_mm) * 1e-3,
                     draw.uniform(0, 2 * math.pi),
@@ -540,7 +543,7 @@ class Scenario:
     def peg_offset_m(self) -> tuple[float, float]:
         """The peg's offset in the gripper (m): set, or drawn per seed (`draw_peg_offset_mm`)."""
         m = self.misalignment
-        if m.draw_peg_offset_mm is None or "draw_peg_offset_mm" in m.overridden_draws():
+        if not m.drawn("draw_peg_offset_mm"):
             return (m.peg_offset_mm[0] * 1e-3, m.peg_offset_mm[1] * 1e-3)
         draw = np.random.default_rng([self.run.seed, 0xA0F5])  # its own stream
         size, direction = draw.uniform(*m.draw_peg_offset_mm) * 1e-3, draw.uniform(0, 2 * math.pi)
@@ -750,7 +753,7 @@ def plan_inputs(scenario: Scenario, r_over_h: float | None) -> planner.PlanInput
         # a drawn offset is unknown to the planner: it plans for the largest the range allows
         axis_offset_m=(
             m.draw_peg_offset_mm[1]
-            if m.draw_peg_offset_mm and "draw_peg_offset_mm" not in m.overridden_draws()
+            if m.drawn("draw_peg_offset_mm")
             else math.hypot(*m.peg_offset_mm)
         )
         * 1e-3,

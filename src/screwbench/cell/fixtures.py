@@ -54,6 +54,9 @@ from screwbench.errors import ConfigError
 from screwbench.registry import Registry
 from screwbench.robots.arm_builder import mat_to_quat
 
+# Per geom: the normal the peg meets it with and its machining lay there (hole frame).
+Lay = dict[str, tuple[np.ndarray, np.ndarray]]
+
 
 @dataclass(frozen=True)
 class FixtureGeoms:
@@ -79,10 +82,7 @@ class FixtureGeoms:
     floor: list[str] = field(default_factory=list)
     rim: list[str] = field(default_factory=list)
     bore_top_m: float | None = None
-    lay: dict[str, tuple[np.ndarray, np.ndarray]] = field(default_factory=dict)
-
-
-Lay = dict[str, tuple[np.ndarray, np.ndarray]]
+    lay: Lay = field(default_factory=dict)
 
 
 def add_rigid_bore(
