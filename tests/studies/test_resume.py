@@ -119,7 +119,9 @@ def test_ctrl_c_stops_a_sweep_keeping_finished_rows(tmp_path, backend, signum, u
     sent = time.monotonic()
     os.killpg(proc.pid, signum)  # Ctrl-C: SIGINT to the whole process group (or a SIGTERM)
     _, err = proc.communicate(timeout=30)
-    assert proc.returncode == 130 and time.monotonic() - sent < 5.0
+    stopped_s = time.monotonic() - sent
+    assert proc.returncode == 130, err[-3000:]
+    assert stopped_s < 5.0, err[-3000:]
     assert "Traceback" not in err and "KeyboardInterrupt" not in err
     last = err.strip().splitlines()[-1]
     assert last.startswith("screwbench: interrupted: ") and "of 20 runs kept" in last

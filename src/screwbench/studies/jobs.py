@@ -27,6 +27,7 @@ from collections import Counter
 from collections.abc import Callable, Iterable, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from concurrent.futures.process import BrokenProcessPool
+from contextlib import suppress
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Protocol
@@ -448,11 +449,33 @@ def _run_dask(
                 except Exception as exc:  # KilledWorker and friends: the worker died on this job
                     record(_failed(job, f"{type(exc).__name__}: {exc}"))
         except BaseException:
-            client.cancel(list(futures), force=True)
+            with suppress(TimeoutError, OSError):
+                client.cancel(list(futures), force=True)
             raise
     finally:
+        _close_dask(client, cluster)
+
+
+def _close_dask(client: Any, cluster: Any) -> None:
+    """Close the client and our LocalCluster in about a second, also on a loaded machine.
+
+    A graceful close waits for each worker process to exit and times out (`TimeoutError`) when
+    the cores are busy, which would replace Ctrl-C's clean stop with a traceback and lose the
+    results table. The workers hold nothing (each row is recorded by this process as it
+    arrives, a run folder is replaced atomically), so ours are told not to restart and killed
+    first; what is left of closing is then only this process's comms, and a timeout there is
+    ignored.
+    """
+    if cluster is not None:
+        for nanny in list(cluster.workers.values()):
+            nanny.close_gracefully()  # a worker process that exits is not restarted
+            if nanny.pid is not None:
+                with suppress(ProcessLookupError):
+                    os.kill(nanny.pid, signal.SIGKILL)
+    with suppress(TimeoutError, OSError):  # CommClosedError is an OSError
         client.close(timeout=2)
-        if cluster is not None:
+    if cluster is not None:
+        with suppress(TimeoutError, OSError):
             cluster.close(timeout=2)
 
 
