@@ -41,6 +41,29 @@ def run_speed(summary: dict[str, Any]) -> float:
     return float(summary["scenario"]["controller"]["insertion_speed_mm_s"])
 
 
+def has_window_fz(summary: dict[str, Any]) -> bool:
+    """Whether a run's window F_z may enter a ratio: it is valid and reached the window."""
+    return bool(summary.get("valid", True)) and summary.get("mean_fz_window_n") is not None
+
+
+def paired_by_seed(
+    screw: Iterable[dict[str, Any]], linear: Iterable[dict[str, Any]]
+) -> list[tuple[dict[str, Any], dict[str, Any]]]:
+    """The (linear, screw) summaries of the repeats both have usable, in seed order.
+
+    A repeat's runs share its draws (misalignment, fixture errors, sensor bias), so the
+    screw / linear ratio of a repeat is the paper's per-experiment ratio. Repeats whose linear
+    F_z is zero have no ratio and are left out.
+    """
+
+    def by_seed(group: Iterable[dict[str, Any]]) -> dict[int, dict[str, Any]]:
+        return {int(s["scenario"]["run"]["seed"]): s for s in group if has_window_fz(s)}
+
+    lin, scr = by_seed(linear), by_seed(screw)
+    common = sorted(i for i in set(lin) & set(scr) if lin[i]["mean_fz_window_n"] != 0)
+    return [(lin[i], scr[i]) for i in common]
+
+
 def mean_of(values: Iterable[float | None]) -> float | None:
     """Mean of the values that are not None (None if there are none)."""
     kept = [v for v in values if v is not None]

@@ -18,6 +18,7 @@ from screwbench.experiments.base import (
     Experiment,
     Progress,
     mean_of,
+    paired_by_seed,
     run_r_over_h,
     run_speed,
     summary_number,
@@ -80,7 +81,10 @@ class Clearance(Experiment):
                 ratio = float(np.mean(fz_ok) / np.mean(base_fz))
                 # The spread: each repeat's own screw / linear ratio (a repeat's runs share its
                 # draw of the fixture error and the sensor bias).
-                ratios = _paired(members, groups.get((speed, 0.0), []))
+                pairs = paired_by_seed(members, groups.get((speed, 0.0), []))
+                ratios = np.array(
+                    [s["mean_fz_window_n"] / lin["mean_fz_window_n"] for lin, s in pairs]
+                )
                 if len(ratios) < 2:
                     ratios = np.array(fz_ok) / np.mean(base_fz)
                 if why:
@@ -138,20 +142,6 @@ def _ratio_row(speed, k, members, fz_ok, ratio, ratios) -> dict[str, Any]:
         "mean_abs_fx_window_n": mean_of(m["mean_abs_fx_window_n"] for m in members),
         "mean_abs_fy_window_n": mean_of(m["mean_abs_fy_window_n"] for m in members),
     }
-
-
-def _paired(members: list[dict[str, Any]], linear: list[dict[str, Any]]) -> np.ndarray:
-    """F_z(screw) / F_z(linear) of the repeats (seeds) both have usable."""
-
-    def by_seed(group):
-        return {
-            m["scenario"]["run"]["seed"]: m["mean_fz_window_n"]
-            for m in group
-            if m.get("valid", True) and m.get("mean_fz_window_n")
-        }
-
-    lin, scr = by_seed(linear), by_seed(members)
-    return np.array([scr[i] / lin[i] for i in sorted(set(lin) & set(scr))])
 
 
 def _usable_fz(members: list[dict[str, Any]]) -> tuple[list[float], str]:

@@ -23,7 +23,7 @@ from typing import Any
 import numpy as np
 
 from screwbench import paper, theory
-from screwbench.experiments.base import run_r_over_h
+from screwbench.experiments.base import has_window_fz, paired_by_seed, run_r_over_h
 
 BOOTSTRAP = 2000
 PAPER_REPEATS = 10
@@ -178,10 +178,6 @@ class TableScore:
         }
 
 
-def _usable(s: dict[str, Any]) -> bool:
-    return s.get("valid", True) and s.get("mean_fz_window_n") is not None
-
-
 def table5_score(
     summaries: Iterable[dict[str, Any]], *, hold_normal_force: bool = False, seed: int = 0
 ) -> TableScore:
@@ -194,12 +190,15 @@ def table5_score(
             forces, `mean_contact_normal_window_n`), leaving the friction coefficient's change.
         seed: the bootstrap's generator seed.
     """
-    by = {(run_r_over_h(s), int(s["scenario"]["run"]["seed"])): s for s in summaries}
-    seeds = sorted({seed_ for _, seed_ in by})
+    summaries = list(summaries)
     rng = np.random.default_rng(seed)
     rows = []
-    linear = {i: by[(0.0, i)] for i in seeds if (0.0, i) in by and _usable(by[(0.0, i)])}
-    fz_lin = [linear[i]["mean_fz_window_n"] for i in linear]
+    linear = [s for s in summaries if run_r_over_h(s) == 0.0]
+    fz_lin = [
+        s["mean_fz_window_n"]
+        for s in sorted(linear, key=lambda s: int(s["scenario"]["run"]["seed"]))
+        if has_window_fz(s)
+    ]
     rows.append(
         ScoreRow(
             label="linear F_z (N)",
@@ -213,17 +212,14 @@ def table5_score(
     )
     for k, measured in paper.TABLE5.items():
         pairs = []
-        for i in seeds:
-            s = by.get((k, i))
-            if s is None or i not in linear or not _usable(s):
-                continue
-            fz = s["mean_fz_window_n"]
+        for lin, scr in paired_by_seed([s for s in summaries if run_r_over_h(s) == k], linear):
+            fz = scr["mean_fz_window_n"]
             if hold_normal_force:
-                n_lin = linear[i].get("mean_contact_normal_window_n")
-                n_scr = s.get("mean_contact_normal_window_n")
+                n_lin = lin.get("mean_contact_normal_window_n")
+                n_scr = scr.get("mean_contact_normal_window_n")
                 if n_lin and n_scr:
                     fz *= n_lin / n_scr
-            pairs.append((linear[i]["mean_fz_window_n"], fz))
+            pairs.append((lin["mean_fz_window_n"], fz))
         if not pairs:
             rows.append(
                 ScoreRow(
