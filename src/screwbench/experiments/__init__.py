@@ -18,6 +18,7 @@ from screwbench.experiments.point_contact import PointContact
 from screwbench.provenance import fingerprint
 from screwbench.registry import Registry
 from screwbench.scenario import Scenario
+from screwbench.sim.guards import mujoco_warnings_kept
 from screwbench.sim.result import RunResult
 
 EXPERIMENTS: Registry[Experiment] = Registry("experiment", "experiment")
@@ -35,8 +36,10 @@ def run_scenario(scenario: Scenario, progress: Progress | None = None) -> RunRes
     """Simulate one scenario with its experiment.
 
     The summary says whether the run is inside the model's validity (`valid`, `warnings`,
-    `invalid_reasons`: `screwbench.sim.validity`), carries the scenario's `notes` and the
-    run's `fingerprint` (`screwbench.provenance`).
+    `invalid_reasons`: `screwbench.sim.validity`), carries the scenario's `notes`, the
+    run's `fingerprint` (`screwbench.provenance`) and MuJoCo's warning messages
+    (`mujoco_warnings`, kept there instead of stdout and a MUJOCO_LOG.TXT in the current
+    directory).
 
     Args:
         scenario: a validated scenario (`screwbench.load_scenario`).
@@ -49,9 +52,11 @@ def run_scenario(scenario: Scenario, progress: Progress | None = None) -> RunRes
         ConfigError: a scenario that must not run (an unstable loop), before it runs.
     """
     experiment = experiment_of(scenario)
-    result = experiment.run(scenario, progress)
+    with mujoco_warnings_kept() as mujoco_warnings:
+        result = experiment.run(scenario, progress)
     warnings, invalid = experiment.validity(result)
     result.summary.update(
+        mujoco_warnings=mujoco_warnings,
         valid=not invalid,
         warnings=invalid + warnings,
         invalid_reasons=invalid,
