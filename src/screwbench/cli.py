@@ -27,16 +27,17 @@ def _cell_check(args: argparse.Namespace) -> int:
     import mujoco
 
     from screwbench.cell import CellConfig, build_cell, probe
-    from screwbench.outputs.folders import file_target
+    from screwbench.cell.build import MJCF_SIGNATURE
+    from screwbench.outputs.folders import file_target, write_file
     from screwbench.sim.friction_probe import screw_slide
     from screwbench.sim.validity import penetration_limit_m
 
     if args.export_xml:
-        file_target(Path(args.export_xml), "--export-xml")
+        file_target(Path(args.export_xml), "--export-xml", ours=MJCF_SIGNATURE)
     cell = build_cell(CellConfig(robot=args.robot))
     cfg = cell.config
     if args.export_xml:
-        Path(args.export_xml).write_text(cell.spec.to_xml())
+        write_file(Path(args.export_xml), cell.spec.to_xml())
     data = cell.make_data()
     s = 15e-6
     # 8 directions on face normals, 8 towards polygon vertices (a round peg sees ~the same).

@@ -118,3 +118,52 @@ def test_a_baseline_of_another_experiment_is_refused(tmp_path):
         run_cli("baseline", str(SCENARIOS / "point_contact.yaml"), "--out", "b.json", cwd=tmp_path)
     )
     assert "clearance fit" in err and not (tmp_path / "b.json").exists()
+
+
+def test_a_file_the_user_has_is_never_overwritten(baseline, tmp_path):
+    mine = tmp_path / "mine.json"
+    mine.write_text('{"mine": 1}\n')
+    for args in (
+        ("baseline", TABLE5, "--param", "controller.r_over_h=0,1", "--out", str(mine)),
+        ("check", str(baseline), "--junit-xml", str(mine)),
+        ("cell", "--check", "--export-xml", str(mine)),
+    ):
+        err = one_line_error(run_cli(*args, cwd=tmp_path))
+        assert str(mine) in err and "not written by screwbench" in err, err
+    assert mine.read_text() == '{"mine": 1}\n'
+
+
+def test_a_file_screwbench_wrote_is_replaced(baseline, tmp_path):
+    junit = tmp_path / "check.xml"
+    for _ in range(2):  # the second check replaces the first one's report
+        result = run_cli("check", str(baseline), "--junit-xml", str(junit), cwd=tmp_path)
+        assert result.returncode == 0, result.stderr
+    mjcf = tmp_path / "cell.xml"
+    for _ in range(2):
+        result = run_cli("cell", "--check", "--export-xml", str(mjcf), cwd=tmp_path)
+        assert result.returncode == 0, result.stderr
+    assert mjcf.read_text().startswith('<mujoco model="screwbench_')
+
+
+def test_a_baseline_no_check_could_pass_is_not_recorded(tmp_path):
+    # 3 mm from the chamfer the peg has not touched the bore: no contact in the window, every
+    # run invalid, so R'_Fz has nothing to be formed from.
+    result = run_cli(
+        "baseline",
+        TABLE5,
+        "--param",
+        "controller.r_over_h=0,1",
+        "--param",
+        "run.depth_mm=3",
+        "--param",
+        "run.window_mm=[0,3]",
+        "--repeats",
+        "2",
+        "--out",
+        "bl.json",
+        cwd=tmp_path,
+    )
+    assert result.returncode == 1, result.stderr
+    last = result.stderr.strip().splitlines()[-1]
+    assert last.startswith("screwbench: baseline not recorded: r/h=1, ") and "not valid" in last
+    assert "Traceback" not in result.stderr and not (tmp_path / "bl.json").exists()

@@ -37,6 +37,9 @@ from screwbench.robots.urdf_chain import SerialChain, load_chain
 
 PEG_BIT = 4  # collision bit of the peg against the plate geoms (top plate, floor)
 
+MODEL_PREFIX = "screwbench_"  # the cell's MJCF model name starts with it
+MJCF_SIGNATURE = f'<mujoco model="{MODEL_PREFIX}'  # a cell MJCF screwbench wrote (may replace)
+
 
 def _rot(axis: np.ndarray, angle: float) -> np.ndarray:
     """3x3 rotation of `angle` about unit `axis`."""
@@ -331,7 +334,7 @@ def build_cell(config: CellConfig | None = None) -> Cell:
 def _new_spec(cfg: CellConfig, profile: RobotProfile) -> mujoco.MjSpec:
     """An empty MjSpec with the solver options the contact model needs (docs/contact_model.md)."""
     spec = mujoco.MjSpec()
-    spec.modelname = f"screwbench_{profile.name}"
+    spec.modelname = f"{MODEL_PREFIX}{profile.name}"
     spec.compiler.degree = False
     opt = spec.option
     opt.timestep = cfg.timestep_s

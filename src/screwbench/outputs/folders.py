@@ -85,9 +85,16 @@ def mark(folder: Path, kind: str) -> None:
     (Path(folder) / MARKER).write_text(json.dumps({"kind": kind, "version": __version__}) + "\n")
 
 
-def file_target(path: Path, flag: str) -> None:
-    """Raise `ConfigError` if a single output file cannot be written at `path` (its folder must
-    exist and be writable; `path` must not be a folder)."""
+def file_target(path: Path, flag: str, ours: str | None = None) -> None:
+    """Raise `ConfigError` if a single output file cannot be written at `path`: its folder must
+    exist and be writable, `path` must not be a folder, and an existing file is replaced only if
+    screwbench wrote it (its first 4 kB contain the signature `ours`; None: never).
+
+    Args:
+        path: the file to write.
+        flag: the option that named it (for the error).
+        ours: a string every file of this kind that screwbench writes contains near its start.
+    """
     path = Path(path).expanduser()
     if path.is_dir():
         raise ConfigError(flag, f"{path}: is a folder, not a file name")
@@ -96,6 +103,35 @@ def file_target(path: Path, flag: str) -> None:
         raise ConfigError(flag, f"{path}: folder {parent} does not exist")
     if not os.access(parent, os.W_OK | os.X_OK) or (path.exists() and not os.access(path, os.W_OK)):
         raise ConfigError(flag, f"{path}: not writable")
+    if path.exists() and not _written_by_us(path, ours):
+        raise ConfigError(
+            flag,
+            f"{path}: exists and was not written by screwbench; give a new file name, or "
+            "remove it yourself",
+        )
+
+
+def _written_by_us(path: Path, ours: str | None) -> bool:
+    if ours is None:
+        return False
+    try:
+        with open(path, "rb") as f:
+            return ours.encode() in f.read(4096)
+    except OSError:
+        return False
+
+
+def write_file(path: Path, text: str) -> None:
+    """Write `text` to `path` atomically: a reader (or an interrupt) never sees half a file."""
+    path = Path(path).expanduser()
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.resolve().parent)
+    try:
+        with os.fdopen(fd, "w") as f:
+            f.write(text)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
 
 
 def staging_folder(target: Path) -> Path:

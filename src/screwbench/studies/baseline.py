@@ -44,20 +44,36 @@ from screwbench.errors import (
     EXIT_OK,
     ConfigError,
     ScenarioFileError,
+    ScrewbenchError,
     ScrewConstraintWarning,
 )
-from screwbench.outputs.folders import file_target
+from screwbench.outputs.folders import file_target, write_file
 from screwbench.scenario import apply_override, load_scenario
 from screwbench.studies.grid import grid_overrides, run_name
 from screwbench.studies.jobs import Job, run_jobs, validate_jobs
 
 FORMAT = 1  # the baseline file's format; a newer one is refused
+SIGNATURE = '"screwbench_version"'  # in the first lines of every baseline file (may replace it)
+JUNIT_SUITE = "screwbench check"  # the test suite's name in a JUnit file we write
 TOLERANCE_FLOOR_PP = 1.0
 _R = "controller.r_over_h"
 
 
 class BaselineError(ConfigError):
     """A baseline file that cannot be used (missing, malformed, edited, incompatible)."""
+
+
+class UnusableBaselineError(ScrewbenchError):
+    """The recorded runs give no baseline a check could pass against (a run invalid or without
+    R'_Fz); nothing is written."""
+
+    exit_code = EXIT_FAILED
+
+    def __init__(self, problems: list[str]) -> None:
+        super().__init__(
+            f"baseline not recorded: {'; '.join(problems)}; every run must be valid and reach "
+            "the window (try the scenario with `screwbench run` first)"
+        )
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -148,7 +164,7 @@ def record_baseline(
         ConfigError: bad input, before anything runs.
     """
     scenario, out = Path(scenario), Path(out)
-    file_target(out, "--out")
+    file_target(out, "--out", ours=SIGNATURE)
     if repeats < 1:
         raise ConfigError("--repeats", f"must be >= 1, got {repeats}")
     if tolerance_pp is not None and not tolerance_pp > 0:
@@ -169,6 +185,8 @@ def record_baseline(
     start = time.perf_counter()
     rows = _run_in_temp(scenario, jobs, workers, monitor, fingerprints)
     points = _points(grid, repeats, rows, tolerance_pp)
+    if any(p["reason"] for p in points):
+        raise UnusableBaselineError(_unusable(points, rows))
     content = {
         "format": FORMAT,
         "screwbench_version": _version(),
@@ -183,8 +201,22 @@ def record_baseline(
         },  # fmt: skip
     }
     content["checksum"] = _checksum(content)
-    out.write_text(json.dumps(content, indent=1) + "\n")
+    write_file(out, json.dumps(content, indent=1) + "\n")
     return content
+
+
+def _unusable(points: list[dict[str, Any]], rows: dict[str, dict]) -> list[str]:
+    """What keeps the first two unusable points from a baseline (one line for the CLI)."""
+    bad_points = [p for p in points if p["reason"]]
+    problems = []
+    for p in bad_points[:2]:
+        names = p["linear_runs"] + p["screw_runs"]
+        bad = sum(rows[n].get("status") == "failed" or rows[n].get("valid") is False for n in names)
+        first = p["reason"].split("; ")[0]
+        problems.append(f"{p['point']}: {bad} of {len(names)} runs not valid (first: {first})")
+    if len(bad_points) > 2:
+        problems.append(f"and {len(bad_points) - 2} more points")
+    return problems
 
 
 def _run_in_temp(scenario, jobs, workers, monitor, fingerprints=None) -> dict[str, dict]:
@@ -334,7 +366,7 @@ def check_baseline(
     if tolerance_pp is not None and not tolerance_pp > 0:
         raise ConfigError("--tolerance-pp", f"must be > 0, got {tolerance_pp}")
     if junit_xml is not None:
-        file_target(Path(junit_xml), "--junit-xml")
+        file_target(Path(junit_xml), "--junit-xml", ours=JUNIT_SUITE)
     start = time.perf_counter()
     tmp = Path(tempfile.mkdtemp(prefix="screwbench-check-"))
     try:
@@ -417,7 +449,7 @@ def write_junit(result: CheckResult, path: Path) -> None:
     suite = ET.SubElement(
         suites,
         "testsuite",
-        name="screwbench check",
+        name=JUNIT_SUITE,
         tests=str(len(result.points)),
         failures=str(failures),
         errors="0",
@@ -434,7 +466,7 @@ def write_junit(result: CheckResult, path: Path) -> None:
         else:
             out = ET.SubElement(case, "system-out")
             out.text = f"R'_Fz {p.now_pct:.2f} % (baseline {p.baseline_pct:.2f} %)"
-    ET.ElementTree(suites).write(path, encoding="utf-8", xml_declaration=True)
+    write_file(path, ET.tostring(suites, encoding="unicode", xml_declaration=True))
 
 
 def _checksum(content: dict[str, Any]) -> str:
