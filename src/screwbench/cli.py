@@ -531,14 +531,15 @@ def _add_sweep(sub) -> None:
         help="a grid axis; controller.r_over_h=0 means the linear strategy",
     )
     sw.add_argument("--repeats", type=_count, default=1)
-    sw.add_argument("--workers", type=_count, default=None)
     sw.add_argument("--out", help="output folder (default runs/<name>_sweep)")
     sw.add_argument("--rerun", action="store_true", help="also write run.rrd per run")
-    sw.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="run on a Dask cluster")
-    sw.add_argument(
-        "--dask-local", type=_count, metavar="N", help="start a Dask LocalCluster of N workers"
+    where = sw.add_mutually_exclusive_group()
+    where.add_argument("--workers", type=_count, default=None, help="local processes")
+    where.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="run on a Dask cluster")
+    where.add_argument(
+        "--dask-local", type=_count, metavar="N", help="start a local Dask cluster of N workers"
     )
-    sw.set_defaults(func=_sweep)
+    sw.set_defaults(func=_sweep, resumable=True)
 
 
 def _add_plan_and_diagram(sub) -> None:
@@ -611,7 +612,7 @@ def _add_report(sub) -> None:
     )
     rp.add_argument("--out", help="output folder (default runs/report); finished runs are reused")
     rp.add_argument("--workers", type=_count, default=None)
-    rp.set_defaults(func=_report)
+    rp.set_defaults(func=_report, resumable=True)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -643,21 +644,39 @@ def main(argv: list[str] | None = None) -> int:
             print(f"screwbench: warning: {message}", file=sys.stderr)
 
     warnings.showwarning = show_once
-    signal.signal(signal.SIGTERM, _interrupt)  # SIGTERM stops like Ctrl-C: cleanly
+    handlers = {sig: signal.signal(sig, _stop) for sig in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        return _call(args)
+    finally:
+        if signal.getsignal(signal.SIGINT) is _stop:  # not stopped: the caller's handlers back
+            for sig, handler in handlers.items():
+                signal.signal(sig, handler)
+
+
+def _call(args: argparse.Namespace) -> int:
+    """Run the command; errors, interrupts and a closed pipe as exit codes."""
     try:
         return args.func(args)
     except ScrewbenchError as exc:
         print(f"screwbench: {exc}", file=sys.stderr)
         return exc.exit_code
-    except KeyboardInterrupt:  # outside a sweep: nothing half-written is left behind
-        print("screwbench: interrupted; nothing was written", file=sys.stderr)
+    except KeyboardInterrupt:  # outside a sweep's loop: nothing half-written is left behind
+        if getattr(args, "resumable", False):
+            kept = "finished runs are kept; run the same command to resume"
+        else:
+            kept = "nothing was written"
+        print(f"screwbench: interrupted; {kept}", file=sys.stderr)
         return EXIT_INTERRUPTED
     except BrokenPipeError:  # output piped into `head` and the like
         sys.stderr.close()
         return 0
 
 
-def _interrupt(signum, frame) -> None:
+def _stop(signum, frame) -> None:
+    """Ctrl-C or SIGTERM: stop once. Later ones are ignored, so that a second Ctrl-C cannot cut
+    short the saving of finished work the first one started."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)
     raise KeyboardInterrupt
 
 

@@ -24,15 +24,16 @@ import signal
 import tempfile
 import warnings
 from collections import Counter
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from concurrent.futures.process import BrokenProcessPool
-from contextlib import suppress
+from contextlib import contextmanager, nullcontext, suppress
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Protocol
 
 from screwbench.errors import (
+    EXIT_FAILED,
     EXIT_INTERRUPTED,
     ConfigError,
     ScenarioFileError,
@@ -121,10 +122,20 @@ class RowStore:
         self.dir = Path(out_dir) / "rows"
         self.dir.mkdir(parents=True, exist_ok=True)
 
+    @staticmethod
+    def stored(out_dir: Path) -> dict[str, dict[str, Any]]:
+        """The rows under `out_dir` (none if it has no rows/), without creating anything."""
+        folder = Path(out_dir).expanduser() / "rows"
+        return RowStore._read(folder) if folder.is_dir() else {}
+
     def load(self) -> dict[str, dict[str, Any]]:
         """Every stored row by name (unreadable rows are left out: they are run again)."""
+        return self._read(self.dir)
+
+    @staticmethod
+    def _read(folder: Path) -> dict[str, dict[str, Any]]:
         rows = {}
-        for p in self.dir.glob("*.json"):
+        for p in folder.glob("*.json"):
             try:
                 rows[p.stem] = json.loads(p.read_text())
             except ValueError:
@@ -174,6 +185,19 @@ class Monitor(Protocol):
 
     def event(self, message: str) -> None:
         """Something the user should know (a worker died, the pool was restarted)."""
+
+
+class DaskWorkersError(ScrewbenchError):
+    """The local Dask workers did not start."""
+
+    exit_code = EXIT_FAILED
+
+    def __init__(self, n_workers: int, timeout_s: float) -> None:
+        super().__init__(
+            f"--dask-local: {n_workers} Dask workers did not connect within {timeout_s:g} s; "
+            "try `python -m distributed.cli.dask_worker --help` to see that Dask works here, or "
+            "run with --workers"
+        )
 
 
 class SweepInterruptedError(ScrewbenchError):
@@ -227,6 +251,8 @@ def run_jobs(
         raise ConfigError("sweep", "job names must be unique")
     if workers is not None and workers < 1:
         raise ConfigError("--workers", f"must be >= 1, got {workers}")
+    if scheduler is not None:
+        _check_address(scheduler)
     check_folder(Path(out_dir), "sweep")
     prints, invalid = fingerprints or {}, {}
     for job in jobs:
@@ -235,36 +261,45 @@ def run_jobs(
                 prints[job.name] = _prepare(scenario_path, job)
             except ConfigError as exc:
                 invalid[job.name] = _failed(job, f"{type(exc).__name__}: {exc}")
-    out_dir = claim_folder(Path(out_dir), "sweep")
-    store = RowStore(out_dir)
-    for row in invalid.values():
-        store.put(row)
-    runs_dir = str(out_dir / "runs") if writers is not None else None
+    runs_dir = str(Path(out_dir) / "runs") if writers is not None else None
     writers = tuple(writers or ())
     valid_jobs = [j for j in jobs if j.name not in invalid]
-    todo, plan = _plan(valid_jobs, store.load(), prints, writers if runs_dir else None)
-    if monitor is not None:
-        monitor.planned(plan)
-
-    def record(row: dict[str, Any]) -> None:
-        row["fingerprint"] = prints[row["name"]]
-        row["writers"] = list(writers) if runs_dir else []
-        store.put(row)
-        if progress is not None:
-            progress(row)
-        if monitor is not None:
-            monitor.finished(row)
-
+    todo, plan = _plan(valid_jobs, RowStore.stored(out_dir), prints, writers if runs_dir else None)
+    on_dask = bool(todo and (scheduler or dask_local))
+    stops: dict[int, Any] = {}
     try:
-        if todo and (scheduler or dask_local):
-            _run_dask(str(scenario_path), todo, runs_dir, writers, scheduler, dask_local, record)
-        elif todo:
-            n = workers or min(len(todo), os.cpu_count() or 1)
-            _run_pool(str(scenario_path), todo, runs_dir, writers, n, record, monitor)
-    except KeyboardInterrupt:
-        kept = _kept_rows(store, names, prints)
-        write_results(kept, out_dir)
-        raise SweepInterruptedError(len(kept), len(jobs)) from None
+        # The cluster before the folder: an unreachable scheduler leaves nothing behind.
+        with _dask_client(scheduler, dask_local) if on_dask else nullcontext() as client:
+            out_dir = claim_folder(Path(out_dir), "sweep")
+            store = RowStore(out_dir)
+            for row in invalid.values():
+                store.put(row)
+            if monitor is not None:
+                monitor.planned(plan)
+
+            def record(row: dict[str, Any]) -> None:
+                row["fingerprint"] = prints[row["name"]]
+                row["writers"] = list(writers) if runs_dir else []
+                store.put(row)
+                if progress is not None:
+                    progress(row)
+                if monitor is not None:
+                    monitor.finished(row)
+
+            try:
+                if on_dask:
+                    _run_dask(client, str(scenario_path), todo, runs_dir, writers, record)
+                elif todo:
+                    n = workers or min(len(todo), os.cpu_count() or 1)
+                    _run_pool(str(scenario_path), todo, runs_dir, writers, n, record, monitor)
+            except KeyboardInterrupt:
+                stops = _ignore_stops()  # a second Ctrl-C must not cut the saving short
+                kept = _kept_rows(store, names, prints)
+                write_results(kept, out_dir)
+                raise SweepInterruptedError(len(kept), len(jobs)) from None
+    finally:
+        for signum, handler in stops.items():
+            signal.signal(signum, handler)
     rows = store.rows(names)
     write_results(rows, out_dir)
     return rows
@@ -403,80 +438,138 @@ def _isolated(
         pool.shutdown(wait=True)
 
 
+CONNECT_TIMEOUT_S = 10.0  # to reach a Dask scheduler before `--scheduler` is called unreachable
+WORKER_START_TIMEOUT_S = 120.0  # for the local workers to connect (a loaded machine: ~10 s)
+DEATH_TIMEOUT_S = 20  # a local worker without its scheduler for this long exits
+
+
+def _check_address(scheduler: str) -> None:
+    """Raise `ConfigError` if `scheduler` is not a Dask address (tcp://HOST:PORT)."""
+    from distributed.comm.addressing import parse_address, parse_host_port
+
+    try:
+        scheme, location = parse_address(scheduler)
+        if scheme in ("tcp", "tls"):
+            parse_host_port(location)
+    except (ValueError, TypeError) as exc:
+        raise ConfigError("--scheduler", f"{scheduler!r} is not tcp://HOST:PORT ({exc})") from None
+
+
+@contextmanager
+def _dask_client(scheduler: str | None, dask_local: int | None) -> Iterator[Any]:
+    """A Dask client on `scheduler`, or on a local cluster of `dask_local` workers
+    (`_local_cluster`); closed on exit.
+
+    Raises:
+        ConfigError: the scheduler cannot be reached within `CONNECT_TIMEOUT_S`.
+    """
+    if scheduler is None:
+        with _local_cluster(dask_local or 1) as client:
+            yield client
+        return
+    from distributed import Client
+
+    try:
+        client = Client(scheduler, timeout=CONNECT_TIMEOUT_S)
+    except (OSError, TimeoutError) as exc:
+        raise ConfigError("--scheduler", f"{scheduler}: cannot connect ({exc})") from None
+    try:
+        yield client
+    finally:
+        with suppress(TimeoutError, OSError):  # CommClosedError is an OSError
+            client.close(timeout=2)
+
+
+@contextmanager
+def _local_cluster(n_workers: int) -> Iterator[Any]:
+    """A client of a Dask scheduler in this process and `n_workers` single-threaded workers,
+    each a `dask worker` (a nanny, which restarts a worker a crash killed) in a session of its
+    own.
+
+    A terminal's Ctrl-C goes to its foreground process group, and a SIGTERM often to a whole
+    group: workers in sessions of their own never see either, so stopping is this process's
+    alone (it cancels the jobs and kills the workers) at any moment, also while they start. A
+    worker that loses the scheduler (this process killed) exits after `DEATH_TIMEOUT_S`.
+
+    Raises:
+        DaskWorkersError: the workers did not connect within `WORKER_START_TIMEOUT_S`.
+    """
+    import subprocess
+    import sys
+
+    # Before distributed is imported: its log level is read then. Cancelled jobs are ours to
+    # report (the one interrupted line), not the scheduler's or the workers' logs.
+    os.environ.setdefault("DASK_LOGGING__DISTRIBUTED", "error")
+    from distributed import Client, LocalCluster
+
+    cluster = LocalCluster(
+        n_workers=0, processes=False, protocol="tcp://", host="127.0.0.1", dashboard_address=None
+    )
+    worker = [sys.executable, "-m", "distributed.cli.dask_worker", cluster.scheduler_address]
+    worker += ["--nthreads", "1", "--nworkers", "1", "--no-dashboard"]
+    worker += ["--death-timeout", str(DEATH_TIMEOUT_S)]
+    workers: list[subprocess.Popen] = []
+    client = None
+    try:
+        for _ in range(n_workers):
+            workers.append(
+                subprocess.Popen(worker, start_new_session=True, stdin=subprocess.DEVNULL)
+            )
+        client = Client(cluster)
+        try:
+            client.wait_for_workers(n_workers, timeout=WORKER_START_TIMEOUT_S)
+        except TimeoutError:
+            raise DaskWorkersError(n_workers, WORKER_START_TIMEOUT_S) from None
+        yield client
+    finally:
+        for process in workers:  # the nanny and its worker: the session's process group
+            with suppress(ProcessLookupError):
+                os.killpg(process.pid, signal.SIGKILL)
+        for process in workers:
+            process.wait()
+        with suppress(TimeoutError, OSError):  # CommClosedError is an OSError
+            if client is not None:
+                client.close(timeout=2)
+            cluster.close(timeout=2)
+
+
 def _run_dask(
+    client: Any,
     scenario_path: str,
     jobs: list[Job],
     runs_dir: str | None,
     writers: tuple[str, ...],
-    scheduler: str | None,
-    dask_local: int | None,
     record: Callable[[dict[str, Any]], None],
 ) -> None:
-    from distributed import Client, LocalCluster
     from distributed import as_completed as dask_completed
 
-    cluster = None
-    if scheduler is None:
-        # Its processes inherit an ignored SIGINT: Ctrl-C to the process group is the parent's
-        # to handle (it cancels the jobs and closes the cluster), not theirs to print.
-        # Cancelled jobs are ours to report (the one interrupted line), not the workers' logs.
-        os.environ.setdefault("DASK_LOGGING__DISTRIBUTED", "error")
-        previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
-        try:
-            cluster = LocalCluster(
-                n_workers=dask_local, threads_per_worker=1, processes=True, dashboard_address=None
-            )
-        finally:
-            signal.signal(signal.SIGINT, previous)
-        client = Client(cluster)
-    else:
-        client = Client(scheduler)
+    scenario_path = str(Path(scenario_path).resolve())
+    if runs_dir is not None:
+        runs_dir = str(Path(runs_dir).resolve())
+    futures = {
+        client.submit(
+            execute, scenario_path, j, runs_dir, writers, key=f"run-{j.name}", pure=False
+        ): j
+        for j in jobs
+    }
     try:
-        scenario_path = str(Path(scenario_path).resolve())
-        if runs_dir is not None:
-            runs_dir = str(Path(runs_dir).resolve())
-        futures = {
-            client.submit(
-                execute, scenario_path, j, runs_dir, writers, key=f"run-{j.name}", pure=False
-            ): j
-            for j in jobs
-        }
-        try:
-            for fut in dask_completed(futures):
-                job = futures[fut]
-                try:
-                    record(fut.result())
-                except Exception as exc:  # KilledWorker and friends: the worker died on this job
-                    record(_failed(job, f"{type(exc).__name__}: {exc}"))
-        except BaseException:
-            with suppress(TimeoutError, OSError):
-                client.cancel(list(futures), force=True)
-            raise
-    finally:
-        _close_dask(client, cluster)
-
-
-def _close_dask(client: Any, cluster: Any) -> None:
-    """Close the client and our LocalCluster in about a second, also on a loaded machine.
-
-    A graceful close waits for each worker process to exit and times out (`TimeoutError`) when
-    the cores are busy, which would replace Ctrl-C's clean stop with a traceback and lose the
-    results table. The workers hold nothing (each row is recorded by this process as it
-    arrives, a run folder is replaced atomically), so ours are told not to restart and killed
-    first; what is left of closing is then only this process's comms, and a timeout there is
-    ignored.
-    """
-    if cluster is not None:
-        for nanny in list(cluster.workers.values()):
-            nanny.close_gracefully()  # a worker process that exits is not restarted
-            if nanny.pid is not None:
-                with suppress(ProcessLookupError):
-                    os.kill(nanny.pid, signal.SIGKILL)
-    with suppress(TimeoutError, OSError):  # CommClosedError is an OSError
-        client.close(timeout=2)
-    if cluster is not None:
+        for fut in dask_completed(futures):
+            job = futures[fut]
+            try:
+                record(fut.result())
+            except Exception as exc:  # KilledWorker and friends: the worker died on this job
+                record(_failed(job, f"{type(exc).__name__}: {exc}"))
+    except BaseException:
         with suppress(TimeoutError, OSError):
-            cluster.close(timeout=2)
+            client.cancel(list(futures), force=True)
+        raise
+
+
+def _ignore_stops() -> dict[int, Any]:
+    """Ignore Ctrl-C and SIGTERM from now on; the handlers they had."""
+    return {
+        signum: signal.signal(signum, signal.SIG_IGN) for signum in (signal.SIGINT, signal.SIGTERM)
+    }
 
 
 def write_results(rows: list[dict[str, Any]], out_dir: Path) -> None:
