@@ -10,7 +10,11 @@ The public API::
 `docs/architecture.md` says which module does what.
 """
 
-from screwbench.cell import Cell, CellConfig, ContactConfig, SensorConfig, WrenchReader, build_cell
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING, Any
+
 from screwbench.errors import (
     ConfigError,
     RobotModelError,
@@ -20,12 +24,55 @@ from screwbench.errors import (
     ScrewConstraintWarning,
     UnknownNameError,
 )
-from screwbench.experiments import EXPERIMENTS, run_scenario
-from screwbench.scenario import Scenario, load_scenario
-from screwbench.sim.result import RunResult
-from screwbench.studies.baseline import check_baseline as check
-from screwbench.studies.baseline import record_baseline as baseline
-from screwbench.studies.grid import sweep
+
+if TYPE_CHECKING:
+    from screwbench.cell import (
+        Cell,
+        CellConfig,
+        ContactConfig,
+        SensorConfig,
+        WrenchReader,
+        build_cell,
+    )
+    from screwbench.experiments import EXPERIMENTS, run_scenario
+    from screwbench.scenario import Scenario, load_scenario
+    from screwbench.sim.result import RunResult
+    from screwbench.studies.baseline import check_baseline as check
+    from screwbench.studies.baseline import record_baseline as baseline
+    from screwbench.studies.grid import sweep
+
+# Imported when first used: `import screwbench` (and the command line, before it can handle a
+# Ctrl-C) does not wait for MuJoCo, Pinocchio and the URDF stack.
+_LAZY = {
+    "Cell": ("screwbench.cell", "Cell"),
+    "CellConfig": ("screwbench.cell", "CellConfig"),
+    "ContactConfig": ("screwbench.cell", "ContactConfig"),
+    "SensorConfig": ("screwbench.cell", "SensorConfig"),
+    "WrenchReader": ("screwbench.cell", "WrenchReader"),
+    "build_cell": ("screwbench.cell", "build_cell"),
+    "EXPERIMENTS": ("screwbench.experiments", "EXPERIMENTS"),
+    "run_scenario": ("screwbench.experiments", "run_scenario"),
+    "Scenario": ("screwbench.scenario", "Scenario"),
+    "load_scenario": ("screwbench.scenario", "load_scenario"),
+    "RunResult": ("screwbench.sim.result", "RunResult"),
+    "check": ("screwbench.studies.baseline", "check_baseline"),
+    "baseline": ("screwbench.studies.baseline", "record_baseline"),
+    "sweep": ("screwbench.studies.grid", "sweep"),
+}
+
+
+def __getattr__(name: str) -> Any:
+    if name in _LAZY:
+        module, attr = _LAZY[name]
+        value = getattr(importlib.import_module(module), attr)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'screwbench' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_LAZY))
+
 
 __all__ = [
     "EXPERIMENTS",

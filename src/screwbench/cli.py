@@ -3,7 +3,9 @@
 Argparse and printing only: the work is done by the package.
 
 Bad input (unknown robot, invalid parameter, unusable URDF) prints one line naming the
-parameter and exits 2; nothing is written in that case.
+parameter and exits 2; nothing is written in that case. Ctrl-C or SIGTERM stops a command at
+any moment with exit 130 (a sweep keeps its finished runs); a second one within
+`STOP_GRACE_S` is ignored while the first one's stop saves what is finished.
 """
 
 from __future__ import annotations
@@ -644,17 +646,26 @@ def main(argv: list[str] | None = None) -> int:
             print(f"screwbench: warning: {message}", file=sys.stderr)
 
     warnings.showwarning = show_once
-    handlers = {sig: signal.signal(sig, _stop) for sig in (signal.SIGINT, signal.SIGTERM)}
+    _stops.clear()
+    handlers = {sig: signal.signal(sig, _note_stop) for sig in STOP_SIGNALS}
     try:
+        # The simulation stack, with a stop only noted: the URDF loader's mesh library swallows
+        # a KeyboardInterrupt raised while it imports, and that Ctrl-C would be lost.
+        import screwbench.experiments  # noqa: F401
+
+        for sig in STOP_SIGNALS:
+            signal.signal(sig, _stop)
         return _call(args)
     finally:
-        if signal.getsignal(signal.SIGINT) is _stop:  # not stopped: the caller's handlers back
-            for sig, handler in handlers.items():
-                signal.signal(sig, handler)
+        for sig, handler in handlers.items():  # stopped: ignored while the process exits
+            signal.signal(sig, signal.SIG_IGN if _stops else handler)
 
 
 def _call(args: argparse.Namespace) -> int:
     """Run the command; errors, interrupts and a closed pipe as exit codes."""
+    if _stops:  # while the simulation stack was imported
+        print("screwbench: interrupted; nothing was written", file=sys.stderr)
+        return EXIT_INTERRUPTED
     try:
         return args.func(args)
     except ScrewbenchError as exc:
@@ -672,11 +683,23 @@ def _call(args: argparse.Namespace) -> int:
         return 0
 
 
+STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)  # SIGTERM stops like Ctrl-C: cleanly
+STOP_GRACE_S = 5.0  # a second stop this soon after the first is ignored (module docstring)
+_stops: list[float] = []  # when this command was asked to stop (time.monotonic)
+
+
+def _note_stop(signum, frame) -> None:
+    _stops.append(time.monotonic())
+
+
 def _stop(signum, frame) -> None:
-    """Ctrl-C or SIGTERM: stop once. Later ones are ignored, so that a second Ctrl-C cannot cut
-    short the saving of finished work the first one started."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    signal.signal(signal.SIGTERM, signal.SIG_IGN)
+    """Ctrl-C or SIGTERM: stop. One within `STOP_GRACE_S` of the last is ignored: a second
+    Ctrl-C must not cut short the saving of finished work the first one started, and a later
+    one still stops a command that something swallowed the first KeyboardInterrupt of."""
+    now = time.monotonic()
+    if _stops and now - _stops[-1] < STOP_GRACE_S:
+        return
+    _stops.append(now)
     raise KeyboardInterrupt
 
 

@@ -22,6 +22,7 @@ import json
 import os
 import signal
 import tempfile
+import threading
 import warnings
 from collections import Counter
 from collections.abc import Callable, Iterable, Iterator, Sequence
@@ -294,9 +295,12 @@ def run_jobs(
                     _run_pool(str(scenario_path), todo, runs_dir, writers, n, record, monitor)
             except KeyboardInterrupt:
                 stops = _ignore_stops()  # a second Ctrl-C must not cut the saving short
-                kept = _kept_rows(store, names, prints)
+                kept = _kept_rows(store.load(), names, prints)
                 write_results(kept, out_dir)
                 raise SweepInterruptedError(len(kept), len(jobs)) from None
+    except KeyboardInterrupt:  # while the Dask workers started: the folder is as it was
+        kept = _kept_rows(RowStore.stored(out_dir), names, prints)
+        raise SweepInterruptedError(len(kept), len(jobs)) from None
     finally:
         for signum, handler in stops.items():
             signal.signal(signum, handler)
@@ -355,10 +359,9 @@ def _plan(
 
 
 def _kept_rows(
-    store: RowStore, names: list[str], prints: dict[str, dict[str, str]]
+    stored: dict[str, dict[str, Any]], names: list[str], prints: dict[str, dict[str, str]]
 ) -> list[dict[str, Any]]:
     """The finished rows of this sweep's jobs that are valid for it (after an interrupt)."""
-    stored = store.load()
     return [
         stored[n]
         for n in names
@@ -438,6 +441,7 @@ def _isolated(
         pool.shutdown(wait=True)
 
 
+STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
 CONNECT_TIMEOUT_S = 10.0  # to reach a Dask scheduler before `--scheduler` is called unreachable
 WORKER_START_TIMEOUT_S = 120.0  # for the local workers to connect (a loaded machine: ~10 s)
 DEATH_TIMEOUT_S = 20  # a local worker without its scheduler for this long exits
@@ -511,10 +515,11 @@ def _local_cluster(n_workers: int) -> Iterator[Any]:
     workers: list[subprocess.Popen] = []
     client = None
     try:
-        for _ in range(n_workers):
-            workers.append(
-                subprocess.Popen(worker, start_new_session=True, stdin=subprocess.DEVNULL)
-            )
+        with _stops_deferred():  # a Popen cut short by Ctrl-C would leave a worker unknown
+            for _ in range(n_workers):
+                workers.append(
+                    subprocess.Popen(worker, start_new_session=True, stdin=subprocess.DEVNULL)
+                )
         client = Client(cluster)
         try:
             client.wait_for_workers(n_workers, timeout=WORKER_START_TIMEOUT_S)
@@ -565,11 +570,31 @@ def _run_dask(
         raise
 
 
+@contextmanager
+def _stops_deferred() -> Iterator[None]:
+    """Ctrl-C and SIGTERM only noted inside; the first one noted is handled on leaving (by the
+    handler it had: a KeyboardInterrupt). Nothing is deferred outside the main thread (where
+    signals are not handled)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    noted: list[int] = []
+    previous = {sig: signal.signal(sig, lambda s, _f: noted.append(s)) for sig in STOP_SIGNALS}
+    try:
+        yield
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+        if noted:
+            handler = previous[noted[0]]
+            if callable(handler):
+                handler(noted[0], None)
+            raise KeyboardInterrupt
+
+
 def _ignore_stops() -> dict[int, Any]:
     """Ignore Ctrl-C and SIGTERM from now on; the handlers they had."""
-    return {
-        signum: signal.signal(signum, signal.SIG_IGN) for signum in (signal.SIGINT, signal.SIGTERM)
-    }
+    return {signum: signal.signal(signum, signal.SIG_IGN) for signum in STOP_SIGNALS}
 
 
 def write_results(rows: list[dict[str, Any]], out_dir: Path) -> None:
