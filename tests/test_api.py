@@ -25,10 +25,10 @@ def test_the_readme_python_example_runs(tmp_path, monkeypatch):
     assert [row["strategy"] for row in namespace["rows"]] == ["linear", "screw"]
 
 
-def test_sweep_takes_string_paths(tmp_path):
+def test_sweep_takes_string_paths_and_single_values(tmp_path):
     rows = sb.sweep(
         str(SCENARIOS / "table5.yaml"),
-        {"controller.r_over_h": [0, 1], "run.depth_mm": [2], "run.window_mm": [[0, 2]]},
+        {"controller.r_over_h": [0, 1], "run.depth_mm": 2, "run.window_mm": [[0, 2]]},
         str(tmp_path / "sw"),
         workers=2,
     )
@@ -46,3 +46,14 @@ def test_the_public_api_is_listed():
         "ConfigError",
     ):
         assert name in sb.__all__ and hasattr(sb, name)
+    assert set(sb.__all__) <= set(dir(sb))  # the names imported when first used, too
+
+
+def test_importing_screwbench_does_not_load_the_simulation():
+    # The command line handles Ctrl-C only once it runs: its imports must be quick.
+    import subprocess
+    import sys
+
+    code = "import sys, screwbench.cli; print('mujoco' in sys.modules, 'trimesh' in sys.modules)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.split() == ["False", "False"]

@@ -4,7 +4,7 @@ runs them (`studies.jobs`) and writes the comparison (`studies.compare`)."""
 from __future__ import annotations
 
 import itertools
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -89,6 +89,13 @@ def sweep(scenario_path: Path, grid: dict[str, list[Any]], out_dir: Path, **opti
     return run_grid(scenario_path, grid, out_dir, **options).rows
 
 
+def _values(axis: Any) -> list[Any]:
+    """A grid axis's values: a single value (`{"controller.r_over_h": 1}`) is an axis of one."""
+    if isinstance(axis, (str, bytes, dict)) or not isinstance(axis, Iterable):
+        return [axis]
+    return list(axis)
+
+
 def run_grid(
     scenario_path: Path,
     grid: dict[str, list[Any]],
@@ -110,6 +117,7 @@ def run_grid(
     is told the plan and each row (`studies.jobs.Monitor`). String paths are fine.
     """
     scenario_path, out_dir = Path(scenario_path), Path(out_dir)
+    grid = {k: _values(v) for k, v in grid.items()}
     check_folder(out_dir, "sweep")
     # the grid's own axes as columns of results.* and, where they vary beyond r/h and speed, as
     # groups of the comparison (the comparison's rows are per strategy, r/h and speed)
