@@ -277,16 +277,7 @@ def run_jobs(
                 store.put(row)
             if monitor is not None:
                 monitor.planned(plan)
-
-            def record(row: dict[str, Any]) -> None:
-                row["fingerprint"] = prints[row["name"]]
-                row["writers"] = list(writers) if runs_dir else []
-                store.put(row)
-                if progress is not None:
-                    progress(row)
-                if monitor is not None:
-                    monitor.finished(row)
-
+            record = _recorder(store, prints, list(writers) if runs_dir else [], progress, monitor)
             try:
                 if on_dask:
                     _run_dask(client, str(scenario_path), todo, runs_dir, writers, record)
@@ -307,6 +298,27 @@ def run_jobs(
     rows = store.rows(names)
     write_results(rows, out_dir)
     return rows
+
+
+def _recorder(
+    store: RowStore,
+    prints: dict[str, dict[str, str]],
+    writers: list[str],
+    progress: Callable[[dict[str, Any]], None] | None,
+    monitor: Monitor | None,
+) -> Callable[[dict[str, Any]], None]:
+    """What is done with each finished row: its fingerprint and outputs noted, stored, told."""
+
+    def record(row: dict[str, Any]) -> None:
+        row["fingerprint"] = prints[row["name"]]
+        row["writers"] = writers
+        store.put(row)
+        if progress is not None:
+            progress(row)
+        if monitor is not None:
+            monitor.finished(row)
+
+    return record
 
 
 def validate_jobs(scenario_path: Path, jobs: list[Job]) -> dict[str, dict[str, str]]:
