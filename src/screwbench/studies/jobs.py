@@ -584,9 +584,9 @@ def _run_dask(
 
 @contextmanager
 def _stops_deferred() -> Iterator[None]:
-    """Ctrl-C and SIGTERM only noted inside; the first one noted is handled on leaving (by the
-    handler it had: a KeyboardInterrupt). Nothing is deferred outside the main thread (where
-    signals are not handled)."""
+    """Ctrl-C and SIGTERM only noted inside; the first one noted is raised again on leaving,
+    for the handler it had (a KeyboardInterrupt; ignored if it was ignored). Nothing is
+    deferred outside the main thread (where signals are not handled)."""
     if threading.current_thread() is not threading.main_thread():
         yield
         return
@@ -598,10 +598,7 @@ def _stops_deferred() -> Iterator[None]:
         for sig, handler in previous.items():
             signal.signal(sig, handler)
         if noted:
-            handler = previous[noted[0]]
-            if callable(handler):
-                handler(noted[0], None)
-            raise KeyboardInterrupt
+            signal.raise_signal(noted[0])
 
 
 def _ignore_stops() -> dict[int, Any]:
