@@ -1,5 +1,3 @@
-import sys
+from screwbench.cli import console
 
-from screwbench.cli import main
-
-sys.exit(main())
+console()

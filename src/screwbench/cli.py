@@ -645,7 +645,7 @@ def main(argv: list[str] | None = None) -> int:
             shown.add(str(message))
             print(f"screwbench: warning: {message}", file=sys.stderr)
 
-    warnings.showwarning = show_once
+    shown_before, warnings.showwarning = warnings.showwarning, show_once
     _stops.clear()
     handlers = {sig: signal.signal(sig, _note_stop) for sig in STOP_SIGNALS}
     try:
@@ -657,8 +657,20 @@ def main(argv: list[str] | None = None) -> int:
             signal.signal(sig, _stop)
         return _call(args)
     finally:
-        for sig, handler in handlers.items():  # stopped: ignored while the process exits
-            signal.signal(sig, signal.SIG_IGN if _stops else handler)
+        warnings.showwarning = shown_before
+        for sig, handler in handlers.items():
+            signal.signal(sig, handler)
+
+
+def console() -> None:
+    """The `screwbench` program: `main`, then exit with its code. After a stop, further ones
+    are ignored while the process exits (a second Ctrl-C must not turn exit 130 into a
+    KeyboardInterrupt at shutdown)."""
+    code = main()
+    if code == EXIT_INTERRUPTED:
+        for sig in STOP_SIGNALS:
+            signal.signal(sig, signal.SIG_IGN)
+    sys.exit(code)
 
 
 def _call(args: argparse.Namespace) -> int:
@@ -673,7 +685,7 @@ def _call(args: argparse.Namespace) -> int:
         return exc.exit_code
     except KeyboardInterrupt:  # outside a sweep's loop: nothing half-written is left behind
         if getattr(args, "resumable", False):
-            kept = "finished runs are kept; run the same command to resume"
+            kept = "run the same command to resume (finished runs are reused)"
         else:
             kept = "nothing was written"
         print(f"screwbench: interrupted; {kept}", file=sys.stderr)
@@ -704,4 +716,4 @@ def _stop(signum, frame) -> None:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    console()

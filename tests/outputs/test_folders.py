@@ -97,3 +97,19 @@ def test_a_sweep_folder_is_not_taken_for_a_run_folder(tmp_path):
     err = one_line_error(run_cli("run", TABLE5, "--out", str(sweep), cwd=tmp_path))
     assert "sweep folder, not a run one" in err
     assert (sweep / "rows").is_dir()
+
+
+def test_a_written_file_gets_the_mode_open_would_give(tmp_path):
+    from screwbench.outputs.folders import write_file
+
+    old = os.umask(0o022)
+    try:
+        write_file(tmp_path / "new.json", "{}\n")
+    finally:
+        os.umask(old)
+    assert (tmp_path / "new.json").stat().st_mode & 0o777 == 0o644
+    (tmp_path / "kept.json").write_text("x")
+    (tmp_path / "kept.json").chmod(0o640)
+    write_file(tmp_path / "kept.json", "y")  # replacing keeps the file's mode
+    assert (tmp_path / "kept.json").stat().st_mode & 0o777 == 0o640
+    assert (tmp_path / "kept.json").read_text() == "y"

@@ -120,9 +120,18 @@ def test_a_baseline_of_another_experiment_is_refused(tmp_path):
     assert "clearance fit" in err and not (tmp_path / "b.json").exists()
 
 
-def test_a_file_the_user_has_is_never_overwritten(baseline, tmp_path):
+@pytest.mark.parametrize(
+    "text",
+    [
+        '{"mine": 1}\n',
+        # a note that names what screwbench writes is still the user's
+        'Run `screwbench check` on it; "screwbench_version" <mujoco model="screwbench_x">\n',
+    ],
+    ids=["json", "mentions-screwbench"],
+)
+def test_a_file_the_user_has_is_never_overwritten(baseline, tmp_path, text):
     mine = tmp_path / "mine.json"
-    mine.write_text('{"mine": 1}\n')
+    mine.write_text(text)
     for args in (
         ("baseline", TABLE5, "--param", "controller.r_over_h=0,1", "--out", str(mine)),
         ("check", str(baseline), "--junit-xml", str(mine)),
@@ -130,7 +139,7 @@ def test_a_file_the_user_has_is_never_overwritten(baseline, tmp_path):
     ):
         err = one_line_error(run_cli(*args, cwd=tmp_path))
         assert str(mine) in err and "not written by screwbench" in err, err
-    assert mine.read_text() == '{"mine": 1}\n'
+    assert mine.read_text() == text
 
 
 def test_a_file_screwbench_wrote_is_replaced(baseline, tmp_path):

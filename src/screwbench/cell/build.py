@@ -38,7 +38,7 @@ from screwbench.robots.urdf_chain import SerialChain, load_chain
 PEG_BIT = 4  # collision bit of the peg against the plate geoms (top plate, floor)
 
 MODEL_PREFIX = "screwbench_"  # the cell's MJCF model name starts with it
-MJCF_SIGNATURE = f'<mujoco model="{MODEL_PREFIX}'  # a cell MJCF screwbench wrote (may replace)
+MJCF_SIGNATURE = f'<mujoco model="{MODEL_PREFIX}'  # how a cell MJCF screwbench wrote begins
 
 
 def _rot(axis: np.ndarray, angle: float) -> np.ndarray:

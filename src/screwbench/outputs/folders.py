@@ -14,6 +14,7 @@ from __future__ import annotations
 import ctypes
 import json
 import os
+import re
 import shutil
 import tempfile
 from pathlib import Path
@@ -88,12 +89,13 @@ def mark(folder: Path, kind: str) -> None:
 def file_target(path: Path, flag: str, ours: str | None = None) -> None:
     """Raise `ConfigError` if a single output file cannot be written at `path`: its folder must
     exist and be writable, `path` must not be a folder, and an existing file is replaced only if
-    screwbench wrote it (its first 4 kB contain the signature `ours`; None: never).
+    screwbench wrote it (its first 4 kB match the regular expression `ours` from their start;
+    None: never).
 
     Args:
         path: the file to write.
         flag: the option that named it (for the error).
-        ours: a string every file of this kind that screwbench writes contains near its start.
+        ours: how every file of this kind that screwbench writes begins (a regular expression).
     """
     path = Path(path).expanduser()
     if path.is_dir():
@@ -116,18 +118,30 @@ def _written_by_us(path: Path, ours: str | None) -> bool:
         return False
     try:
         with open(path, "rb") as f:
-            return ours.encode() in f.read(4096)
+            head = f.read(4096).decode("utf-8", errors="replace")
     except OSError:
         return False
+    return re.match(ours, head) is not None
 
 
 def write_file(path: Path, text: str) -> None:
-    """Write `text` to `path` atomically: a reader (or an interrupt) never sees half a file."""
+    """Write `text` to `path` atomically: a reader (or an interrupt) never sees half a file.
+
+    The file gets the mode an `open(path, "w")` would give it: an existing file's, else 0666
+    less the umask.
+    """
     path = Path(path).expanduser()
+    if path.exists():
+        mode = path.stat().st_mode & 0o7777
+    else:
+        umask = os.umask(0)
+        os.umask(umask)
+        mode = 0o666 & ~umask
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.resolve().parent)
     try:
         with os.fdopen(fd, "w") as f:
             f.write(text)
+        os.chmod(tmp, mode)
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)

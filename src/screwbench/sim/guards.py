@@ -37,7 +37,9 @@ def mujoco_warnings_kept() -> Iterator[list[str]]:
     MuJoCo's default handler prints each warning on stdout and appends it to MUJOCO_LOG.TXT in
     the current directory: a user's folder would gain a file nobody asked for. A run's warnings
     are `health_check`'s to report (the run ends "aborted" naming the warning); the text (the
-    DOF it happened at) goes into the summary. The previous handler is restored on exit.
+    DOF it happened at) goes into the summary. The previous handler is restored on exit. The
+    handler is MuJoCo's, one per process: runs in threads of one process share it (a sweep
+    runs each in a process of its own).
     """
     kept: list[str] = []
     previous = mujoco.get_mju_user_warning()

@@ -50,11 +50,12 @@ from screwbench.errors import (
 from screwbench.outputs.folders import file_target, write_file
 from screwbench.scenario import apply_override, load_scenario
 from screwbench.studies.grid import grid_overrides, run_name
-from screwbench.studies.jobs import Job, run_jobs, validate_jobs
+from screwbench.studies.jobs import Job, SweepInterruptedError, run_jobs, validate_jobs
 
 FORMAT = 1  # the baseline file's format; a newer one is refused
-SIGNATURE = '"screwbench_version"'  # in the first lines of every baseline file (may replace it)
+SIGNATURE = r'\{\n "format": \d+,\n "screwbench_version": '  # how a baseline file begins
 JUNIT_SUITE = "screwbench check"  # the test suite's name in a JUnit file we write
+JUNIT_SIGNATURE = r"<\?xml [^>]*\?>\n<testsuites><testsuite name=\"screwbench check\""
 TOLERANCE_FLOOR_PP = 1.0
 _R = "controller.r_over_h"
 
@@ -232,6 +233,8 @@ def _run_in_temp(scenario, jobs, workers, monitor, fingerprints=None) -> dict[st
             monitor=monitor,
             fingerprints=fingerprints,
         )
+    except SweepInterruptedError:  # its rows were in the folder removed below: none is kept
+        raise KeyboardInterrupt from None
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
     return {r["name"]: r for r in rows}
@@ -366,7 +369,7 @@ def check_baseline(
     if tolerance_pp is not None and not tolerance_pp > 0:
         raise ConfigError("--tolerance-pp", f"must be > 0, got {tolerance_pp}")
     if junit_xml is not None:
-        file_target(Path(junit_xml), "--junit-xml", ours=JUNIT_SUITE)
+        file_target(Path(junit_xml), "--junit-xml", ours=JUNIT_SIGNATURE)
     start = time.perf_counter()
     tmp = Path(tempfile.mkdtemp(prefix="screwbench-check-"))
     try:

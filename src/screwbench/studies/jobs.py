@@ -524,13 +524,18 @@ def _local_cluster(n_workers: int) -> Iterator[Any]:
     worker = [sys.executable, "-m", "distributed.cli.dask_worker", cluster.scheduler_address]
     worker += ["--nthreads", "1", "--nworkers", "1", "--no-dashboard"]
     worker += ["--death-timeout", str(DEATH_TIMEOUT_S)]
+    # A job's failure reaches us through its future; a worker that outlives a killed
+    # screwbench logs nothing about losing its scheduler into the caller's stderr.
+    quiet = dict(os.environ, DASK_LOGGING__DISTRIBUTED="critical")
     workers: list[subprocess.Popen] = []
     client = None
     try:
         with _stops_deferred():  # a Popen cut short by Ctrl-C would leave a worker unknown
             for _ in range(n_workers):
                 workers.append(
-                    subprocess.Popen(worker, start_new_session=True, stdin=subprocess.DEVNULL)
+                    subprocess.Popen(
+                        worker, start_new_session=True, stdin=subprocess.DEVNULL, env=quiet
+                    )
                 )
         client = Client(cluster)
         try:
@@ -586,9 +591,11 @@ def _run_dask(
 def _stops_deferred() -> Iterator[None]:
     """Ctrl-C and SIGTERM only noted inside; the first one noted is raised again on leaving,
     for the handler it had (a KeyboardInterrupt; ignored if it was ignored). Nothing is
-    deferred outside the main thread (where signals are not handled)."""
-    if threading.current_thread() is not threading.main_thread():
-        yield
+    deferred outside the main thread (where signals are not handled) or when a handler was
+    installed from C."""
+    current = [signal.getsignal(sig) for sig in STOP_SIGNALS]
+    if threading.current_thread() is not threading.main_thread() or None in current:
+        yield  # a handler installed from C (None) could not be put back
         return
     noted: list[int] = []
     previous = {sig: signal.signal(sig, lambda s, _f: noted.append(s)) for sig in STOP_SIGNALS}
@@ -617,8 +624,12 @@ def write_results(rows: list[dict[str, Any]], out_dir: Path) -> None:
     for r in rows:
         keys += [k for k in r if k not in keys]
     columns = {k: [r.get(k) for r in rows] for k in keys}
-    pq.write_table(pa.table(columns), Path(out_dir) / "results.parquet")
-    with open(Path(out_dir) / "results.csv", "w", newline="") as f:
+    out_dir = Path(out_dir)
+    # Each file whole or not at all (an interrupt while writing leaves the previous one).
+    pq.write_table(pa.table(columns), out_dir / ".results.parquet.tmp")
+    os.replace(out_dir / ".results.parquet.tmp", out_dir / "results.parquet")
+    with open(out_dir / ".results.csv.tmp", "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=[k for k in keys if k != "summary"], extrasaction="ignore")
         w.writeheader()
         w.writerows(rows)
+    os.replace(out_dir / ".results.csv.tmp", out_dir / "results.csv")
