@@ -20,7 +20,13 @@ from pathlib import Path
 
 import numpy as np
 
-from screwbench.errors import EXIT_INTERRUPTED, EXIT_USAGE, ConfigError, ScrewbenchError
+from screwbench.errors import (
+    EXIT_INTERRUPTED,
+    EXIT_USAGE,
+    STOP_SIGNALS,
+    ConfigError,
+    ScrewbenchError,
+)
 
 PROGRESS_EVERY_S = 5.0  # progress lines on stderr when it is not a terminal
 
@@ -695,7 +701,6 @@ def _call(args: argparse.Namespace) -> int:
         return 0
 
 
-STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)  # SIGTERM stops like Ctrl-C: cleanly
 STOP_GRACE_S = 5.0  # a second stop this soon after the first is ignored (module docstring)
 _stops: list[float] = []  # when this command was asked to stop (time.monotonic)
 

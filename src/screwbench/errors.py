@@ -8,6 +8,7 @@ can, the fix; the CLI prints it and exits with the error's `exit_code`.
 from __future__ import annotations
 
 import difflib
+import signal
 from collections.abc import Iterable
 from pathlib import Path
 
@@ -15,6 +16,7 @@ EXIT_OK = 0
 EXIT_FAILED = 1  # the simulation ran and failed (aborted run, failed sweep rows)
 EXIT_USAGE = 2  # bad input: nothing was simulated, nothing was written
 EXIT_INTERRUPTED = 130  # Ctrl-C / SIGTERM (128 + SIGINT)
+STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)  # what stops a command: SIGTERM as Ctrl-C does
 
 
 class ScrewbenchError(Exception):

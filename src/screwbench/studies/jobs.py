@@ -36,6 +36,7 @@ from typing import Any, Protocol
 from screwbench.errors import (
     EXIT_FAILED,
     EXIT_INTERRUPTED,
+    STOP_SIGNALS,
     ConfigError,
     ScenarioFileError,
     ScrewbenchError,
@@ -453,7 +454,6 @@ def _isolated(
         pool.shutdown(wait=True)
 
 
-STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
 CONNECT_TIMEOUT_S = 10.0  # to reach a Dask scheduler before `--scheduler` is called unreachable
 WORKER_START_TIMEOUT_S = 120.0  # for the local workers to connect (a loaded machine: ~10 s)
 DEATH_TIMEOUT_S = 20  # a local worker without its scheduler for this long exits
