@@ -212,7 +212,7 @@ def _unusable(points: list[dict[str, Any]], rows: dict[str, dict]) -> list[str]:
     problems = []
     for p in bad_points[:2]:
         names = p["linear_runs"] + p["screw_runs"]
-        bad = sum(rows[n].get("status") == "failed" or rows[n].get("valid") is False for n in names)
+        bad = sum(_not_valid(rows[n]) for n in names)
         first = p["reason"].split("; ")[0]
         problems.append(f"{p['point']}: {bad} of {len(names)} runs not valid (first: {first})")
     if len(bad_points) > 2:
@@ -289,7 +289,7 @@ def ratio_stats(linear: list[dict], screw: list[dict]) -> dict[str, Any]:
     there is no ratio or a run is not valid."""
     from scipy.stats import t
 
-    bad = [r for r in linear + screw if r.get("status") == "failed" or r.get("valid") is False]
+    bad = [r for r in linear + screw if _not_valid(r)]
     reason = "; ".join(
         dict.fromkeys(f"{r['name']}: {r.get('warnings') or r.get('reason')}" for r in bad)
     )
@@ -313,6 +313,11 @@ def ratio_stats(linear: list[dict], screw: list[dict]) -> dict[str, Any]:
     half = float(t.ppf(0.975, len(ratios) - 1) * std / math.sqrt(len(ratios))) if std else None
     ci = [mean - half, mean + half] if half is not None else None
     return out | {"mean_pct": mean, "std_pct": std, "ci95_pct": ci, "reason": reason}
+
+
+def _not_valid(row: dict) -> bool:
+    """A row that may not enter a ratio: its run failed or is outside the model's validity."""
+    return row.get("status") == "failed" or row.get("valid") is False
 
 
 def _has_fz(row: dict) -> bool:

@@ -21,7 +21,6 @@ from __future__ import annotations
 import json
 import os
 import signal
-import tempfile
 import threading
 import warnings
 from collections import Counter
@@ -43,7 +42,7 @@ from screwbench.errors import (
     ScrewConstraintWarning,
 )
 from screwbench.experiments import preflight, run_scenario
-from screwbench.outputs.folders import check_folder, claim_folder
+from screwbench.outputs.folders import check_folder, claim_folder, write_file
 from screwbench.outputs.run_folder import WITHOUT_RERUN, write_run
 from screwbench.provenance import fingerprint, what_changed
 from screwbench.scenario import load_scenario
@@ -145,10 +144,7 @@ class RowStore:
         return rows
 
     def put(self, row: dict[str, Any]) -> None:
-        fd, tmp = tempfile.mkstemp(dir=self.dir, suffix=".tmp")
-        with os.fdopen(fd, "w") as f:
-            json.dump(row, f)
-        os.replace(tmp, self.dir / f"{row['name']}.json")
+        write_file(self.dir / f"{row['name']}.json", json.dumps(row))
 
     def rows(self, names: Iterable[str]) -> list[dict[str, Any]]:
         return [json.loads((self.dir / f"{n}.json").read_text()) for n in names]
