@@ -106,6 +106,8 @@ def test_units_are_converted_at_the_boundary():
         ({"run": {"window_mm": [28, 22]}}, "run.window_mm", "lo < hi"),
         ({"robot": "kuka"}, "robot", "unknown robot"),
         ({"run": {"seed": 1.5}}, "run.seed", "integer"),
+        ({"run": {"mouth_timestep_ms": 0.3}}, "run.mouth_timestep_ms", "whole steps"),
+        ({"run": {"mouth_timestep_ms": 1.0}}, "run.mouth_timestep_ms", "whole steps"),
     ],
 )
 def test_bad_values_name_the_key_path(tree, path, problem):

@@ -157,8 +157,9 @@ def test_a_penetration_deeper_than_the_clearance_is_not_a_result():
     assert b["runs"] == 1 and b["passed_through"] == 1 and b["success_rate"] == 0
 
 
-# A jam-study draw (scenarios/jam_rate.yaml: hole offset 0.35 mm, tilt 1.4 deg): the chamfer
-# crossing is not resolved at 0.5 ms with the physical inertia, and is at 0.25 ms.
+# A jam-study draw (scenarios/jam_rate.yaml: hole offset 0.35 mm, tilt 1.4 deg): at a uniform
+# 0.5 ms step the chamfer crossing passes through; the shipped finer step in the mouth
+# (run.mouth_timestep_ms 0.125) resolves it.
 JAM_DRAW = [
     "controller.stiffness=[0.006,0.006,0.01,0.03,0.03,0.003]",
     "controller.strategy=linear",
@@ -169,19 +170,28 @@ JAM_DRAW = [
     "run.depth_mm=3",
     "run.window_mm=[2,3]",
 ]
+UNIFORM_STEP = "run.mouth_timestep_ms=null"
+
+
+def _jam_draw(*extra: str) -> dict:
+    return run_scenario(load_scenario(SCENARIOS / "table5.yaml", [*JAM_DRAW, *extra])).summary
+
+
+def test_a_chamfer_crossing_that_passes_through_is_said_and_the_finer_mouth_step_resolves_it():
+    # (about 15 s) The mechanism (scripts/probe_contact_dropout.py): the tip left the bore's
+    # edge round by 0.3 um (mj_geomDistance), the next step carried the pressed peg, free,
+    # 24 um into the edge, and the contacts it then made threw it through the wall.
+    coarse = _jam_draw(UNIFORM_STEP)
+    assert passed_through(coarse) and not coarse["valid"]
+    assert "run.mouth_timestep_ms" in " ".join(coarse["invalid_reasons"])
+    fine = _jam_draw()
+    assert not passed_through(fine) and fine["max_penetration_mm"] < 0.005
 
 
 @pytest.mark.slow
-def test_a_chamfer_crossing_that_passes_through_is_said_and_a_finer_step_resolves_it():
+def test_a_uniformly_finer_step_and_libccd_also_resolve_the_crossing():
     # (about 25 s)
-    coarse = run_scenario(load_scenario(SCENARIOS / "table5.yaml", overrides=JAM_DRAW)).summary
-    assert passed_through(coarse) and not coarse["valid"]
-    fine_draw = [*JAM_DRAW, "run.timestep_ms=0.25"]
-    fine = run_scenario(load_scenario(SCENARIOS / "table5.yaml", overrides=fine_draw)).summary
+    fine = _jam_draw(UNIFORM_STEP, "run.timestep_ms=0.25")
     assert not passed_through(fine) and fine["max_penetration_mm"] < 0.005
-    # The mechanism: the tip mesh's contact with the edge round vanished for one step while
-    # 0.7 um deep, and the released peg struck the edge; libccd's MPR keeps it on this draw
-    # (not on every draw: 7 of 20 jam-study pass-throughs remain, docs/jamming.md).
-    mpr_draw = [*JAM_DRAW, "cell.contact.native_ccd=false"]
-    mpr = run_scenario(load_scenario(SCENARIOS / "table5.yaml", overrides=mpr_draw)).summary
+    mpr = _jam_draw(UNIFORM_STEP, "cell.contact.native_ccd=false")
     assert not passed_through(mpr) and mpr["max_penetration_mm"] < 0.005

@@ -65,10 +65,11 @@ def test_eq42_inserts_as_often_as_linear_and_the_driven_screw_slips_instead_of_a
     for lin, eq42 in zip(rates["linear"], rates["eq42_actual"], strict=True):
         assert eq42["success_rate"] >= lin["success_rate"], (lin, eq42)
     # The driven screw that winds a wedged peg slips in the grasp (M_z held at the grasp's
-    # friction torque) instead of reaching the sensor's 15 N m: no valid run stops on M_z (2 of
-    # about 400 valid runs stopped on the lateral force in the chamfer, docs/jamming.md).
+    # friction torque) instead of reaching the sensor's 15 N m: no valid run stops on M_z.
+    # The mouth's finer step resolves the chamfer crossings (448 of 450 valid; 406 at a uniform
+    # 0.5 ms, docs/jamming.md).
     valid = [r for r in rows if not row_passed_through(r)]
-    assert len(valid) > 0.8 * len(rows)
+    assert len(valid) >= 0.98 * len(rows)
     assert len([r for r in valid if r["status"] == "aborted"]) <= 0.01 * len(valid)
     assert max(r["max_abs_mz_nm"] for r in valid) < 0.9 + 0.3
     # Inserted runs with a window F_z above the noise (|F_z| >= 1 N: with this study's fast

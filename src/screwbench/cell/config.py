@@ -161,6 +161,8 @@ class CellConfig:
             (sensor frame x, y).
         approach_height_m: height of the peg's nose above the chamfer top at home.
         timestep_s: MuJoCo timestep.
+        mouth_timestep_s: MuJoCo timestep while the tip crosses the mouth (the mouth stage's
+            pairs act, `cell.stages`); None: `timestep_s` throughout.
         setpoint_ramp_s: the robot controller's interpolator: each new joint target is
             reached along a straight ramp of this duration (MuJoCo integrator dynamics on the
             servos' set-points, `Cell.set_joint_targets`). None: set-points act at once.
@@ -206,6 +208,7 @@ class CellConfig:
     peg_tilt_azimuth_rad: float = derived(0.0)
     approach_height_m: float = derived(0.005)
     timestep_s: float = derived(0.0005)  # converged (docs/robustness.md)
+    mouth_timestep_s: float | None = derived(None)
     setpoint_ramp_s: float | None = derived(None)
     sensor: SensorConfig = derived(factory=SensorConfig.ideal)
     fixture: str = derived("rigid_bore")
@@ -244,6 +247,11 @@ class CellConfig:
         """What a scenario checks in its own sections, for a cell built directly (SI names)."""
         if not (self.timestep_s > 0 and math.isfinite(self.timestep_s)):
             raise ConfigError(f"{prefix}.timestep_s", f"must be > 0, got {self.timestep_s}")
+        fine = self.mouth_timestep_s
+        if fine is not None and not (0 < fine <= self.timestep_s):
+            raise ConfigError(
+                f"{prefix}.mouth_timestep_s", f"must lie in (0, timestep_s], got {fine}"
+            )
         if self.peg_taper is not None:
             top, length = self.peg_taper
             if not (top > self.peg_diameter_m and 0 < length < self.peg_length_m):

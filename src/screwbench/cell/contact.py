@@ -52,9 +52,9 @@ class ContactConfig:
             without regularisation, so that a held part sticks instead of creeping (0: off).
         margin_m: contact margin (0: contacts act on touch).
         native_ccd: MuJoCo's native convex collision (GJK/EPA) for the mesh and cylinder pairs;
-            False: libccd's MPR. On a jam-study draw the native path dropped the tip mesh's
-            contact with the hole's edge round for one step while 0.7 um deep, and the released
-            peg struck the edge 54 um deep (docs/jamming.md).
+            False: libccd's MPR (its contacts differ a little; on 13 of 20 jam-study draws
+            whose chamfer crossing passes through at a uniform 0.5 ms step it does not:
+            docs/jamming.md).
     """
 
     youngs_modulus_pa: float = param(68.9, "GPa", gt=0)

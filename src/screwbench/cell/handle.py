@@ -103,9 +103,16 @@ class Cell:
         )
 
     def stage_contacts(self, data: mujoco.MjData) -> None:
-        """Switch the staged pairs for the peg's pose in `data` (no-op without stages)."""
-        if self.stages is not None:
-            self.stages.update(data)
+        """Switch the staged pairs for the peg's pose in `data`, and MuJoCo's timestep with them:
+        `CellConfig.mouth_timestep_s` while the mouth's pairs act, `timestep_s` otherwise (no-op
+        without stages)."""
+        if self.stages is None:
+            return
+        self.stages.update(data)
+        fine = self.config.mouth_timestep_s
+        if fine is not None:
+            mouth = self.stages.active is not None and self.stages.active[0]
+            self.model.opt.timestep = fine if mouth else self.config.timestep_s
 
     @property
     def radial_clearance_m(self) -> float:

@@ -67,7 +67,7 @@ def add_sensor_and_peg(
 def _sample_and_delay(sensor: mujoco.MjsSensor, cfg: CellConfig) -> None:
     """The sensor's sample-and-hold rate and latency, in MuJoCo's sensor history (zero-order
     hold: the controller gets the last sample taken `latency_s` ago)."""
-    s, dt = cfg.sensor, cfg.timestep_s
+    s, dt = cfg.sensor, min(cfg.timestep_s, cfg.mouth_timestep_s or cfg.timestep_s)
     if s.sample_rate_hz is None and s.latency_s == 0:
         return
     interval = 0.0 if s.sample_rate_hz is None else 1.0 / s.sample_rate_hz

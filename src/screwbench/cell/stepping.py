@@ -74,7 +74,8 @@ class Stepper:
     ) -> None:
         self.cell, self.data, self.model = cell, data, cell.model
         self.period_s = period_s
-        self.substeps = max(1, int(round(period_s / cell.model.opt.timestep)))
+        self._timestep_s = 0.0
+        self.substeps = self._substeps()
         self.reader = reader or cell.wrench_reader(sample_period_s=period_s)
         self.periods = 0
         self.step_time_s = 0.0
@@ -92,7 +93,14 @@ class Stepper:
         if k % HEALTH_EVERY == 0 and (reason := health_check(self.data)):
             return reason
         self.cell.stage_contacts(self.data)  # which peg geoms meet what, from where the peg is
+        if self.model.opt.timestep != self._timestep_s:  # the stage set a finer or coarser step
+            self.substeps = self._substeps()
         return ""
+
+    def _substeps(self) -> int:
+        """MuJoCo steps per control period at the model's current timestep."""
+        self._timestep_s = self.model.opt.timestep
+        return max(1, int(round(self.period_s / self._timestep_s)))
 
     def wrench(self) -> np.ndarray:
         """The sensor's reading of the environment's wrench on the peg (tool frame, at the tip)."""

@@ -98,6 +98,13 @@ class Scenario:
                 "controller.control_period_ms",
                 f"must be a multiple of run.timestep_ms ({r.timestep_s * 1e3:g})",
             )
+        fine = r.mouth_timestep_s
+        if fine is not None and (fine > r.timestep_s or not _is_multiple(r.timestep_s, fine)):
+            raise ConfigError(
+                "run.mouth_timestep_ms",
+                f"must divide run.timestep_ms ({r.timestep_s * 1e3:g}) into whole steps, got "
+                f"{fine * 1e3:g}",
+            )
         nose = 0.0 if self.cell.peg_chamfer_m is not None else 0.5 * self.cell.peg_diameter_m
         if r.depth_m > self.cell.hole_depth_m - nose - 0.5e-3:
             raise ConfigError("run.depth_mm", "the peg would hit the hole floor")
@@ -137,6 +144,7 @@ class Scenario:
             peg_tilt_azimuth_rad=m.peg_tilt_azimuth_rad,
             approach_height_m=self.run.approach_m,
             timestep_s=self.run.timestep_s,
+            mouth_timestep_s=self.run.mouth_timestep_s,
             setpoint_ramp_s=self.controller.control_period_s,
             sensor=dataclasses.replace(self.sensor, seed=seed),
         )

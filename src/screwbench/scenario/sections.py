@@ -110,6 +110,10 @@ class RunConfig:
     axial force holds at the reference before the run is called jammed. Stalled means slower than
     `jam_speed_fraction` of v_a: a peg creeping at 3 % of v_a against a 100 N push is stuck (it
     takes minutes for the last millimetre, where the time limit would call it jammed anyway).
+    `timestep_ms` is MuJoCo's step; `mouth_timestep_ms` the finer one while the tip crosses the
+    chamfer and the edge round (`null`: `timestep_ms` throughout): there a sliding contact can
+    lift for a step and the released peg lands a * dt^2 deep, 16 um at 0.5 ms under a 10 N
+    push on the 0.15 kg peg (docs/jamming.md, "contact passed through").
     `seed` seeds every draw of the run (fixture error, sensor noise, bias and drift): an
     integer in [0, 2^32 - 1].
     """
@@ -117,6 +121,7 @@ class RunConfig:
     depth_m: float = param(30.0, "mm", gt=0)
     window_m: Vec2 = param((22.0, 28.0), "mm", ge=0)
     timestep_s: float = param(0.5, "ms", gt=0)
+    mouth_timestep_s: float | None = param(0.125, "ms", gt=0)
     seed: int = param(0, ge=0, le=2**32 - 1)
     jam_time_s: float = param(2.0, "s", gt=0)
     jam_speed_fraction: float = param(0.1, gt=0, lt=1)

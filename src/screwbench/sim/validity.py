@@ -91,9 +91,9 @@ PASS_THROUGH = "contact passed through"  # the start of the reason (`passed_thro
 def pass_through_limit_um(radial_clearance_m: float) -> float:
     """Penetration anywhere beyond which a run's outcome (jammed, inserted, stopped) is not a
     result: deeper than the radial clearance (at least 10 um) the peg is no longer in the bore
-    the scenario gives (measured: 20-676 um in 44 of the jam study's 450 runs at dt 0.5 ms, a
-    convex contact dropped for one step; 1.4 um at 0.25 ms on one of those draws;
-    docs/jamming.md)."""
+    the scenario gives (measured at a uniform 0.5 ms step: 20-676 um in 44 of the jam study's
+    450 runs, a sliding contact lifting for a step and the pressed peg landing deep; the finer
+    step in the mouth, `run.mouth_timestep_ms`, resolves 43 of them; docs/jamming.md)."""
     return max(1e6 * radial_clearance_m, 10.0)
 
 
@@ -139,9 +139,10 @@ def insertion_validity(
             at = f" at depth {where:.2f} mm" if where is not None else ""
             invalid.append(
                 f"{PASS_THROUGH}: the peg went {pen_um:.3g} um into a wall{at}, more than the "
-                f"{1e6 * radial_clearance_m:.3g} um radial clearance (a contact dropped for a "
-                "step: try run.timestep_ms=0.25 or cell.contact.native_ccd=false, "
-                "docs/jamming.md); its outcome is not a result"
+                f"{1e6 * radial_clearance_m:.3g} um radial clearance (a contact lifted and the "
+                "peg, free for a step, landed deep: try run.timestep_ms=0.25, or "
+                "run.mouth_timestep_ms=0.0625 if it happened in the chamfer, docs/jamming.md); "
+                "its outcome is not a result"
             )
         elif pen_um > limit_um:
             where = summary.get("max_penetration_depth_mm")

@@ -48,6 +48,14 @@ DEVICES: dict[str, Device] = {
     "timestep (0.5 ms; physical inertia, no mass scaling)": Device(
         {"dt 0.25 ms": ["run.timestep_ms=0.25"]}, "dt 0.25 ms"
     ),
+    # The mouth's finer step (`run.mouth_timestep_ms`): "uniform 0.5 ms" is the step without it.
+    "mouth timestep (0.125 ms while the tip crosses the chamfer)": Device(
+        {
+            "mouth dt 0.0625 ms": ["run.mouth_timestep_ms=0.0625"],
+            "uniform 0.5 ms": ["run.mouth_timestep_ms=null"],
+        },
+        "mouth dt 0.0625 ms",
+    ),
     # A friction reference faster than a few timesteps is not resolved (at dt 0.5 ms, 1.25 ms
     # lets a sliding contact jump 40 um): the refined setting refines the timestep with it.
     "friction regularisation: reference time constant (5 ms)": Device(
