@@ -2,8 +2,10 @@
 motion over the steps before the first contact deeper than a threshold (docs/jamming.md).
 
 Run: python scripts/probe_contact_dropout.py [--job linear_00010] [--deeper-um 40] [KEY=VALUE ...]
-(`--job` picks a run of scenarios/jam_rate.yaml; overrides follow, e.g.
-cell.contact.native_ccd=false or run.timestep_ms=0.25).
+(`--job` picks a run of scenarios/jam_rate.yaml; overrides follow: run.mouth_timestep_ms=null
+gives the uniform 0.5 ms step at which linear_00010's chamfer crossing passes through, the
+default's finer step in the mouth resolves it; run.timestep_ms=0.25 or
+cell.contact.native_ccd=false for the other remedies).
 """
 
 from __future__ import annotations

@@ -5,10 +5,13 @@ from __future__ import annotations
 
 import mujoco
 import numpy as np
+import pytest
 
 from conftest import SCENARIOS
 from screwbench import load_scenario, run_scenario
-from screwbench.cell.stepping import health_check, mujoco_warnings_kept
+from screwbench.cell import build_cell
+from screwbench.cell.probe import place_tool
+from screwbench.cell.stepping import Stepper, health_check, mujoco_warnings_kept
 from screwbench.experiments.clearance import Clearance
 
 BALL = "<mujoco><worldbody><body><freejoint/><geom size='0.1'/></body></worldbody></mujoco>"
@@ -50,3 +53,21 @@ def test_a_run_s_mujoco_warnings_go_to_its_summary(tmp_path, monkeypatch, capfd)
     result = run_scenario(load_scenario(SCENARIOS / "table5.yaml", overrides))
     assert any("unstable" in m for m in result.summary["mujoco_warnings"])
     assert list(tmp_path.iterdir()) == [] and "unstable" not in capfd.readouterr().out
+
+
+def test_the_step_is_finer_while_the_tip_crosses_the_mouth_and_a_period_keeps_its_length():
+    scenario = load_scenario(SCENARIOS / "table5.yaml")
+    base, fine = scenario.run.timestep_s, scenario.run.mouth_timestep_s
+    assert fine < base
+    cell = build_cell(scenario.cell_config())
+    data = cell.make_data()
+    period = scenario.controller.control_period_s
+    stepper = Stepper(cell, data, period)
+    # tip 0.3 mm above the chamfer's foot (in the mouth), 5 mm down the bore, back in the mouth
+    for depth_m, step in [(-0.3e-3, fine), (5e-3, base), (-0.3e-3, fine)]:
+        place_tool(cell, data, cell.T_world_tool_at_depth(depth_m))
+        t0 = data.time
+        assert not stepper.advance()
+        assert cell.model.opt.timestep == step
+        assert stepper.substeps * step == pytest.approx(period, rel=1e-12)
+        assert data.time - t0 == pytest.approx(period, rel=1e-9)

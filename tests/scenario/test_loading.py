@@ -107,7 +107,7 @@ def test_units_are_converted_at_the_boundary():
         ({"robot": "kuka"}, "robot", "unknown robot"),
         ({"run": {"seed": 1.5}}, "run.seed", "integer"),
         ({"run": {"mouth_timestep_ms": 0.3}}, "run.mouth_timestep_ms", "whole steps"),
-        ({"run": {"mouth_timestep_ms": 1.0}}, "run.mouth_timestep_ms", "whole steps"),
+        ({"run": {"mouth_timestep_ms": 0}}, "run.mouth_timestep_ms", "> 0"),
     ],
 )
 def test_bad_values_name_the_key_path(tree, path, problem):
@@ -237,3 +237,14 @@ def test_a_local_file_of_a_shipped_name_wins_and_says_so(tmp_path, monkeypatch):
     assert local.cell.friction == 0.2
     result = run_cli("run", "table5.yaml", *SET_SHORT, "--out", "out", cwd=tmp_path)
     assert result.returncode == 0 and "the local file is used" in result.stderr
+
+
+def test_the_mouth_step_is_the_run_step_when_null_or_not_finer():
+    def fine(run):
+        return scenario_from_dict({"run": run}).cell_config().mouth_timestep_s
+
+    assert fine({}) == pytest.approx(0.125e-3)
+    assert fine({"mouth_timestep_ms": None}) is None
+    # a coarser run step than the default's mouth step: the mouth is not finer, no error
+    assert fine({"timestep_ms": 0.1}) is None
+    assert fine({"timestep_ms": 0.25, "mouth_timestep_ms": 0.0625}) == pytest.approx(62.5e-6)

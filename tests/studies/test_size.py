@@ -51,12 +51,16 @@ def test_the_cap_is_a_bound_and_yes_lifts_it():
 
 
 def test_the_estimate_is_near_the_measured_cost_and_scales_with_the_step():
-    """Table 5 at 0.5 ms: bench_convergence measured 3.75 s per run on 2 workers (7.0-7.5 s at
-    0.25 ms, docs/robustness.md); the estimate is within 25 % of that, and the physics part
-    doubles when the step halves."""
+    """Table 5 at 0.5 ms with the mouth at 0.125 ms: one run measured 4.8 s (6.9x realtime over
+    33 s simulated; 4.0 s at a uniform 0.5 ms, 8.2x; docs/jamming.md); the estimate is within
+    25 % of that, the physics part doubles when the step halves, and the mouth's finer step
+    costs its share."""
     scenario = load_scenario(TABLE5)
-    assert run_seconds(scenario) == pytest.approx(3.75, rel=0.25)
-    fine = load_scenario(TABLE5, overrides=["run.timestep_ms=0.25"])
+    assert run_seconds(scenario) == pytest.approx(4.8, rel=0.25)
+    uniform = load_scenario(TABLE5, overrides=["run.mouth_timestep_ms=null"])
+    assert run_seconds(uniform) == pytest.approx(4.0, rel=0.25)
+    assert run_seconds(uniform) < run_seconds(scenario)
+    fine = load_scenario(TABLE5, overrides=["run.timestep_ms=0.25", "run.mouth_timestep_ms=0.0625"])
     assert run_seconds(fine) - 0.3 == pytest.approx(2 * (run_seconds(scenario) - 0.3))
     assert 7.0 * 0.75 < run_seconds(fine) < 7.5 * 1.25
     assert describe_time(40) == "about 40 s"

@@ -248,9 +248,11 @@ class CellConfig:
         if not (self.timestep_s > 0 and math.isfinite(self.timestep_s)):
             raise ConfigError(f"{prefix}.timestep_s", f"must be > 0, got {self.timestep_s}")
         fine = self.mouth_timestep_s
-        if fine is not None and not (0 < fine <= self.timestep_s):
+        steps = self.timestep_s / fine if fine is not None and fine > 0 else 0.0
+        if fine is not None and not (steps >= 1 and abs(steps - round(steps)) < 1e-9):
             raise ConfigError(
-                f"{prefix}.mouth_timestep_s", f"must lie in (0, timestep_s], got {fine}"
+                f"{prefix}.mouth_timestep_s",
+                f"must divide timestep_s ({self.timestep_s:g}) into whole steps, got {fine}",
             )
         if self.peg_taper is not None:
             top, length = self.peg_taper

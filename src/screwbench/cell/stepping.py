@@ -4,7 +4,8 @@ a state unusable (`health_check`: a MuJoCo warning, a non-finite value).
 Every loop that drives a cell by set-points (the insertion loop, the point-contact bench, the
 friction probe, a settle at rest) advances it with a `Stepper`: `substeps` MuJoCo steps of one
 control period with the set-points held, the contact stages switched for where the peg now is
-(`cell.stages`), a health check every `HEALTH_EVERY` periods, and the F/T sensor read through
+(`cell.stages`; the stage also sets MuJoCo's step, finer in the mouth, and the count of
+substeps follows it), a health check every `HEALTH_EVERY` periods, and the F/T sensor read through
 persistent views into MjData (attribute lookups cost about a microsecond each). The time spent
 inside mj_step is kept (`step_time_s`) for the speed benchmarks.
 """
@@ -85,6 +86,8 @@ class Stepper:
     def advance(self) -> str:
         """Step one control period; why the state is unusable ("" if it is fine: checked every
         `HEALTH_EVERY` periods, from the first)."""
+        if self.model.opt.timestep != self._timestep_s:  # a stage set a finer or coarser step
+            self.substeps = self._substeps()
         t0 = time.perf_counter()
         mujoco.mj_step(self.model, self.data, nstep=self.substeps)
         self.step_time_s += time.perf_counter() - t0
@@ -93,14 +96,19 @@ class Stepper:
         if k % HEALTH_EVERY == 0 and (reason := health_check(self.data)):
             return reason
         self.cell.stage_contacts(self.data)  # which peg geoms meet what, from where the peg is
-        if self.model.opt.timestep != self._timestep_s:  # the stage set a finer or coarser step
-            self.substeps = self._substeps()
         return ""
 
     def _substeps(self) -> int:
-        """MuJoCo steps per control period at the model's current timestep."""
+        """MuJoCo steps per control period at the model's current timestep (the period must
+        be a whole number of them, at the run's step and the mouth's alike)."""
         self._timestep_s = self.model.opt.timestep
-        return max(1, int(round(self.period_s / self._timestep_s)))
+        n = int(round(self.period_s / self._timestep_s))
+        if n < 1 or abs(n * self._timestep_s - self.period_s) > 1e-9 * self.period_s:
+            raise ValueError(
+                f"a control period of {self.period_s:g} s is not a whole number of "
+                f"{self._timestep_s:g} s MuJoCo steps"
+            )
+        return n
 
     def wrench(self) -> np.ndarray:
         """The sensor's reading of the environment's wrench on the peg (tool frame, at the tip)."""

@@ -98,12 +98,12 @@ class Scenario:
                 "controller.control_period_ms",
                 f"must be a multiple of run.timestep_ms ({r.timestep_s * 1e3:g})",
             )
-        fine = r.mouth_timestep_s
-        if fine is not None and (fine > r.timestep_s or not _is_multiple(r.timestep_s, fine)):
+        fine = r.mouth_timestep_s  # (not finer than the step: the step throughout)
+        if fine is not None and fine < r.timestep_s and not _is_multiple(r.timestep_s, fine):
             raise ConfigError(
                 "run.mouth_timestep_ms",
                 f"must divide run.timestep_ms ({r.timestep_s * 1e3:g}) into whole steps, got "
-                f"{fine * 1e3:g}",
+                f"{fine * 1e3:g} (null: the step throughout)",
             )
         nose = 0.0 if self.cell.peg_chamfer_m is not None else 0.5 * self.cell.peg_diameter_m
         if r.depth_m > self.cell.hole_depth_m - nose - 0.5e-3:
@@ -144,7 +144,7 @@ class Scenario:
             peg_tilt_azimuth_rad=m.peg_tilt_azimuth_rad,
             approach_height_m=self.run.approach_m,
             timestep_s=self.run.timestep_s,
-            mouth_timestep_s=self.run.mouth_timestep_s,
+            mouth_timestep_s=_finer(self.run.mouth_timestep_s, self.run.timestep_s),
             setpoint_ramp_s=self.controller.control_period_s,
             sensor=dataclasses.replace(self.sensor, seed=seed),
         )
@@ -161,6 +161,11 @@ class Scenario:
         if self.section is not None:
             tree[self.experiment] = to_tree(self.section)
         return tree
+
+
+def _finer(fine_s: float | None, step_s: float) -> float | None:
+    """The mouth's step if it is finer than the run's (None: the run's step throughout)."""
+    return fine_s if fine_s is not None and fine_s < step_s else None
 
 
 def _is_multiple(a: float, b: float) -> bool:

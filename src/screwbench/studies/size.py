@@ -4,7 +4,8 @@ estimate of its time (`estimate_s`) that the sweep says on stderr before it runs
 
 The estimate: a run simulates its approach, the chamfer and its depth at v_a, at
 `REALTIME_FACTOR` times real time per worker at MuJoCo's step of `REFERENCE_TIMESTEP_S` (the
-cost is per step: half the step, half the factor), after building its cell (`BUILD_S`):
+cost is per step: half the step, half the factor; the mouth's finer step likewise over the
+chamfer crossing), after building its cell (`BUILD_S`):
 measured by `scripts/bench_convergence.py` on a 2-core machine with 2 workers (3.75 s per
 Table 5 run of 32 s at 0.5 ms, 7.0-7.5 s at 0.25 ms; docs/robustness.md); a loaded machine is
 slower.
@@ -12,6 +13,7 @@ slower.
 
 from __future__ import annotations
 
+from screwbench.cell.stages import APPROACH_M
 from screwbench.errors import ConfigError
 from screwbench.scenario.model import Scenario
 
@@ -40,7 +42,11 @@ def run_seconds(scenario: Scenario) -> float:
     c, cell = scenario.controller, scenario.cell_config()
     travel = scenario.run.depth_m + cell.chamfer_depth_m + scenario.run.approach_m
     factor = REALTIME_FACTOR * scenario.run.timestep_s / REFERENCE_TIMESTEP_S
-    return BUILD_S + travel / c.insertion_speed_m_s / factor
+    # The mouth (`stages.APPROACH_M` above the top face down to the rim inside the bore) at
+    # the mouth's finer step, if any: its steps cost as many more as they are finer.
+    mouth = min(travel, cell.chamfer_depth_m + APPROACH_M + cell.peg_rim_height_m)
+    finer = scenario.run.timestep_s / (cell.mouth_timestep_s or scenario.run.timestep_s)
+    return BUILD_S + (travel + (finer - 1.0) * mouth) / c.insertion_speed_m_s / factor
 
 
 def describe_time(seconds: float) -> str:
