@@ -83,3 +83,12 @@ def test_a_flat_section_writes_its_keys_at_the_level_of_its_holder():
     assert err.value.param == "fit.count"  # no key of its own
     with pytest.raises(ConfigError, match="fit.part: unknown key"):
         from_tree(_Holder, {"part": {}}, "fit")
+
+
+def test_whole_steps_counts_only_exact_multiples():
+    from screwbench.units import whole_steps
+
+    assert whole_steps(12e-3, 0.5e-3) == 24 and whole_steps(0.5e-3, 0.125e-3) == 4
+    assert whole_steps(12e-3, 0.1e-3) == 120  # (0.1 is not exact in binary)
+    assert whole_steps(0.5e-3, 0.3e-3) == 0 and whole_steps(0.1e-3, 0.5e-3) == 0
+    assert whole_steps(1e-3, 0.0) == 0

@@ -248,3 +248,12 @@ def bounds_text(f: dataclasses.Field) -> str:
     """The declared bounds of a field, in the file's unit, for documentation ("> 0")."""
     gt, ge, lt, le = f.metadata.get(_META, {}).get("bounds", (None,) * 4)
     return _out_of_bounds(math.nan, gt, ge, lt, le).removeprefix("must be ")
+
+
+def whole_steps(span: float, step: float) -> int:
+    """How many `step`s make `span` (a control period of MuJoCo steps, a step of finer ones):
+    n >= 1 when span = n step to 1e-9 of span, else 0."""
+    if not step > 0:
+        return 0
+    n = round(span / step)
+    return n if n >= 1 and abs(n * step - span) <= 1e-9 * span else 0

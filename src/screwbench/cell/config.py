@@ -19,7 +19,7 @@ from screwbench.cell.contact import ContactConfig
 from screwbench.cell.elastic import ElasticBore
 from screwbench.cell.sensor import SensorConfig
 from screwbench.errors import ConfigError
-from screwbench.units import check_bounds, derived, param
+from screwbench.units import check_bounds, derived, param, whole_steps
 
 ConeType = Literal["elliptic", "pyramidal"]
 Vec6 = tuple[float, float, float, float, float, float]
@@ -248,8 +248,7 @@ class CellConfig:
         if not (self.timestep_s > 0 and math.isfinite(self.timestep_s)):
             raise ConfigError(f"{prefix}.timestep_s", f"must be > 0, got {self.timestep_s}")
         fine = self.mouth_timestep_s
-        steps = self.timestep_s / fine if fine is not None and fine > 0 else 0.0
-        if fine is not None and not (steps >= 1 and abs(steps - round(steps)) < 1e-9):
+        if fine is not None and not whole_steps(self.timestep_s, fine):
             raise ConfigError(
                 f"{prefix}.mouth_timestep_s",
                 f"must divide timestep_s ({self.timestep_s:g}) into whole steps, got {fine}",

@@ -22,6 +22,7 @@ import numpy as np
 
 from screwbench.cell.handle import Cell
 from screwbench.cell.sensor import WrenchReader
+from screwbench.units import whole_steps
 
 HEALTH_EVERY = 25  # control periods between checks for MuJoCo warnings and non-finite state
 
@@ -102,8 +103,7 @@ class Stepper:
         """MuJoCo steps per control period at the model's current timestep (the period must
         be a whole number of them, at the run's step and the mouth's alike)."""
         self._timestep_s = self.model.opt.timestep
-        n = int(round(self.period_s / self._timestep_s))
-        if n < 1 or abs(n * self._timestep_s - self.period_s) > 1e-9 * self.period_s:
+        if not (n := whole_steps(self.period_s, self._timestep_s)):
             raise ValueError(
                 f"a control period of {self.period_s:g} s is not a whole number of "
                 f"{self._timestep_s:g} s MuJoCo steps"

@@ -26,7 +26,7 @@ from screwbench.robots import ROBOTS
 from screwbench.scenario import draws
 from screwbench.scenario.conversion import shown, to_tree
 from screwbench.scenario.sections import Misalignment, RunConfig
-from screwbench.units import check_bounds, derived
+from screwbench.units import check_bounds, derived, whole_steps
 
 
 class ExperimentSection(ABC):  # noqa: B024 (a base type with defaults, nothing abstract)
@@ -93,13 +93,13 @@ class Scenario:
 
     def _validate_timing(self) -> None:
         c, r = self.controller, self.run
-        if c.control_period_s < r.timestep_s or not _is_multiple(c.control_period_s, r.timestep_s):
+        if not whole_steps(c.control_period_s, r.timestep_s):
             raise ConfigError(
                 "controller.control_period_ms",
                 f"must be a multiple of run.timestep_ms ({r.timestep_s * 1e3:g})",
             )
         fine = r.mouth_timestep_s  # (not finer than the step: the step throughout)
-        if fine is not None and fine < r.timestep_s and not _is_multiple(r.timestep_s, fine):
+        if fine is not None and fine < r.timestep_s and not whole_steps(r.timestep_s, fine):
             raise ConfigError(
                 "run.mouth_timestep_ms",
                 f"must divide run.timestep_ms ({r.timestep_s * 1e3:g}) into whole steps, got "
@@ -166,8 +166,3 @@ class Scenario:
 def _finer(fine_s: float | None, step_s: float) -> float | None:
     """The mouth's step if it is finer than the run's (None: the run's step throughout)."""
     return fine_s if fine_s is not None and fine_s < step_s else None
-
-
-def _is_multiple(a: float, b: float) -> bool:
-    n = round(a / b)
-    return n >= 1 and abs(n * b - a) <= 1e-9 * a

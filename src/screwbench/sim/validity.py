@@ -92,8 +92,8 @@ def pass_through_limit_um(radial_clearance_m: float) -> float:
     """Penetration anywhere beyond which a run's outcome (jammed, inserted, stopped) is not a
     result: deeper than the radial clearance (at least 10 um) the peg is no longer in the bore
     the scenario gives (measured at a uniform 0.5 ms step: 20-676 um in 44 of the jam study's
-    450 runs, a sliding contact lifting for a step and the pressed peg landing deep; the finer
-    step in the mouth, `run.mouth_timestep_ms`, resolves 43 of them; docs/jamming.md)."""
+    450 runs, a sliding contact lifting for a step and the pressed peg landing deep; with the
+    finer step in the mouth, `run.mouth_timestep_ms`, 2 remain, on the walls; docs/jamming.md)."""
     return max(1e6 * radial_clearance_m, 10.0)
 
 
