@@ -141,3 +141,66 @@ def test_table4_taper_trends():
     assert np.all(np.diff(fa) < 0) and np.all(np.diff(mt) > 0)
     fa_paper = paper.TABLE4[0.0][1]  # the paper's linear f_a
     assert fa_paper / 3 < fa[0] < 3 * fa_paper
+
+
+@pytest.mark.parametrize("fit", [STRAIGHT, TAPER])
+def test_rubber_body_twists_and_stretches_as_a_bar_under_the_bore_load(fit):
+    """The rubber body's compliance against closed forms: a straight peg's is
+    (D / 3 + L) / (G J) in torsion and (D / 3 + L) / (E A) in tension (the engaged length D
+    loaded uniformly, the free length L carrying all of it; engaged J and A of the bore's
+    radius); a taper, loaded as its interference rises, is stiffer than the same formula with
+    the bore's radius throughout, and softer than its free length alone (the quadrature of
+    4001 samples: 1e-4)."""
+    from screwbench.experiments.interference import rubber_body_compliance
+
+    L, D, r_h = 0.010, 0.016, 0.015
+    scenario = load_scenario(fit, [f"interference.rubber_free_length_mm={L * 1e3:g}"])
+    E = theory.shore_a_to_youngs_modulus(65)
+    G = E / (2 * (1 + 0.49))
+    axial, torsion = rubber_body_compliance(scenario)
+    if fit == STRAIGHT:
+        r_p = 0.5 * 30.30e-3
+        J_in, J_free = math.pi * r_h**4 / 2, math.pi * r_p**4 / 2
+        assert torsion == pytest.approx(D / 3 / (G * J_in) + L / (G * J_free), rel=1e-4)
+        A_in, A_free = math.pi * r_h**2, math.pi * r_p**2
+        assert axial == pytest.approx(D / 3 / (E * A_in) + L / (E * A_free), rel=1e-4)
+    else:
+        J = math.pi * r_h**4 / 2
+        assert L / (G * math.pi * 0.017**4 / 2) < torsion < (D / 3 + L) / (G * J)
+    assert rubber_body_compliance(load_scenario(fit)) == (0.0, 0.0)  # null: a rigid body
+
+
+def test_a_torque_twists_the_held_peg_by_the_chain_and_the_rubber_in_series():
+    """MuJoCo's twist of the peg under a torque (free space, arm held) is M times the sensor's,
+    the grasp's and the rubber's torsion compliances added (G J from E and nu)."""
+    from screwbench.cell.tool import tool_spring
+    from screwbench.experiments.interference import rubber_body_compliance
+
+    scenario = load_scenario(STRAIGHT, ["interference.rubber_free_length_mm=10"])
+    cfg = scenario.cell_config()
+    cell = build_cell(cfg)
+    data = cell.make_data()
+    place_tool(cell, data, cell.T_world_tool_at_depth(-0.030))  # above the mouth
+    peg = cell.model.body("peg").id
+    joint = cell.model.joint("tool_zr")
+    torque_nm = 0.4
+    for _ in range(4000):
+        axis = data.xmat[peg].reshape(3, 3)[:, 2]
+        data.xfrc_applied[peg, 3:] = torque_nm * axis
+        mujoco.mj_step(cell.model, data)
+    twist = abs(float(data.qpos[joint.qposadr[0]]))
+    sensor, grip = cfg.tool.sensor_stiffness[5], 3e3  # the scenario's grasp before the rubber
+    expected = torque_nm * (1 / sensor + 1 / grip + rubber_body_compliance(scenario)[1])
+    assert twist == pytest.approx(expected, rel=0.02)
+    assert 1 / tool_spring(cfg)[0][5] == pytest.approx(expected / torque_nm, rel=1e-9)
+
+
+def test_a_run_with_the_rubber_body_says_it_is_not_a_result():
+    """The rubber body is not converged in the time step: its runs are invalid, saying why."""
+    from screwbench.experiments.interference import RUBBER_BODY_NOT_CONVERGED
+
+    over = ["interference.rubber_free_length_mm=5", "run.depth_mm=2", "run.window_mm=[1,2]"]
+    summary = run_scenario(load_scenario(TAPER, over)).summary
+    assert RUBBER_BODY_NOT_CONVERGED in summary["invalid_reasons"]
+    rigid = run_scenario(load_scenario(TAPER, over[1:])).summary
+    assert RUBBER_BODY_NOT_CONVERGED not in (rigid.get("invalid_reasons") or [])

@@ -11,7 +11,11 @@ h_W = r_h^2 / h). What this module adds:
   steady end of each stroke (`_stroke_ends`). At each Eq. 42 reversal the spin stops, the whole
   friction turns axial for ~50 ms (the peak is reported as `fa_peak_n`), the position servo
   lags axially and catches up over ~0.2 s with a twist flatter than r/h; the paper's Table 4
-  takes the peaks of F_z and M_z for the same reason, to stand clear of the fluctuation.
+  takes the peaks of F_z and M_z for the same reason, to stand clear of the fluctuation: its
+  reading is `fa_peak_n`, `mt_peak_nm` and `h_w_peaks_mm` over the same cycle. `windup_deg` is
+  the twist 2 M_t / k_t that each reversal undoes in the springs (sensor, grasp, and the rubber
+  body with `rubber_free_length_mm`) before the interface turns back, beside the tool's
+  `stroke_deg`.
 - `theory`: the Winkler form of Eq. 35-37 for any peg profile, f_a = 2 pi mu_a E_e I and
   M_t = 2 pi mu_t E_e I r_h with I = integral of the interference delta(z) over the engaged
   length. A straight peg of interference delta0 engaged over l gives I = delta0 l: Eq. 35-36
@@ -31,6 +35,7 @@ import numpy as np
 
 from screwbench import theory
 from screwbench.cell import CellConfig, ElasticBore
+from screwbench.cell.tool import tool_spring
 from screwbench.errors import ConfigError
 from screwbench.experiments import insertion_setup
 from screwbench.experiments.base import Experiment, Progress, summary_number
@@ -49,12 +54,19 @@ class InterferenceSection(ExperimentSection):
     and the peg's taper and density. `taper_top_diameter_mm` makes the peg a cone from
     `cell.peg_diameter_mm` at the tip to that diameter over `taper_length_mm` (the paper's
     29-34 mm peg); null: a straight peg.
+
+    `rubber_free_length_mm` makes the rubber between its holder and the bore an elastic body in
+    tension and in torsion (`rubber_body_compliance`: E A and G J of the free length above the
+    mouth and of the engaged length, loaded as the friction loads them), in series with the
+    grasp; null: the peg's body is rigid (a rubber skin on a rigid core). The paper does not say
+    how its peg was built or held (docs/interference.md: what each choice gives).
     """
 
     bore: ElasticBore = param(factory=ElasticBore, flat=True)
     density_kg_m3: float = param(1150.0, "kg/m^3", gt=0)
     taper_top_diameter_m: float | None = param(None, "mm", gt=0)
     taper_length_m: float = param(40.0, "mm", gt=0)
+    rubber_free_length_m: float | None = param(None, "mm", ge=0)
 
     def validate(self, scenario: Scenario, prefix: str) -> None:
         self.bore.validate(prefix)
@@ -69,14 +81,19 @@ class InterferenceSection(ExperimentSection):
                 "must exceed cell.peg_diameter_mm (the tip), over a taper_length_mm inside the peg",
             )
 
-    def apply_to_cell(self, cell: CellConfig) -> CellConfig:
+    def apply_to_cell(self, cell: CellConfig, scenario: Scenario) -> CellConfig:
         """The interference fit's cell: the elastic bore, the rubber peg (round-nosed or
-        tapered, isotropic: a moulded peg has no turning lay)."""
+        tapered, isotropic: a moulded peg has no turning lay), its body's axial and torsional
+        compliance in series with the grasp's (`rubber_body_compliance`)."""
         taper = None
         if self.taper_top_diameter_m is not None:
             taper = (self.taper_top_diameter_m, self.taper_length_m)
+        axial_m_n, torsion_rad_nm = rubber_body_compliance(scenario)
+        kx, ky, kz, krx, kry, krz = cell.tool.grip_stiffness
+        grip = (kx, ky, 1.0 / (1.0 / kz + axial_m_n), krx, kry, 1.0 / (1.0 / krz + torsion_rad_nm))
         return dataclasses.replace(
             cell,
+            tool=dataclasses.replace(cell.tool, grip_stiffness=grip),
             fixture="elastic_bore",
             peg_chamfer_m=None,  # Eq. 35-37's lead-in is the round nose's
             friction_anisotropy=1.0,
@@ -84,6 +101,59 @@ class InterferenceSection(ExperimentSection):
             peg_taper=taper,
             peg_density_kg_m3=self.density_kg_m3,
         )
+
+
+RUBBER_BODY_NOT_CONVERGED = (
+    "the rubber body (interference.rubber_free_length_mm) is not converged in the time step: "
+    "its torsion mode (~0.4 kHz on the peg's inertia, lightly damped) moves R_h by tens of % "
+    "between run.timestep_ms 0.5 and 0.0625 (docs/experiments.md); an exploration, not a result"
+)
+
+
+def _peg_radius(scenario: Scenario, height_m: np.ndarray) -> np.ndarray:
+    """The rubber peg's free radius at `height_m` above its tool point (the taper's tip)."""
+    cell, fit = scenario.cell, section_of(scenario)
+    r_tip = 0.5 * cell.peg_diameter_m
+    if fit.taper_top_diameter_m is None:
+        return np.full_like(height_m, r_tip)
+    slope = (0.5 * fit.taper_top_diameter_m - r_tip) / fit.taper_length_m
+    return r_tip + slope * np.minimum(height_m, fit.taper_length_m)
+
+
+def rubber_body_compliance(scenario: Scenario, samples: int = 4001) -> tuple[float, float]:
+    """(axial m/N, torsion rad/(N m)): the rubber between its holder and the bore, loaded by the
+    friction at the run's depth (0, 0 without `rubber_free_length_mm`).
+
+    The bore loads the engaged length u in [0, D] (D the run's depth, u the height above the
+    tool point) in proportion to the interference delta(u) (the Winkler pressure of Eq. 33);
+    the section at u carries the share W(u) = int_0^u delta / int_0^D delta of the resultant,
+    all of it over the free length up to the holder at D + L_free. The work-conjugate
+    compliance of a bar so loaded is
+
+        C_t = int W(u)^2 / (G J(u)) du,   C_a = int W(u)^2 / (E A(u)) du,
+
+    G = E / (2 (1 + nu)), J = pi r^4 / 2 and A = pi r^2 of the section's radius (the bore's
+    inside it, the free radius above). A straight peg: C_t = (D / 3 + L_free) / (G J) with the
+    engaged and the free J (uniform load: int_0^D (u / D)^2 du = D / 3).
+    """
+    fit = section_of(scenario)
+    if fit.rubber_free_length_m is None:
+        return 0.0, 0.0
+    E, nu = fit.bore.modulus_pa, fit.bore.poisson_ratio
+    G = E / (2.0 * (1.0 + nu))
+    r_h, depth = 0.5 * scenario.cell.hole_diameter_m, scenario.run.depth_m
+    u = np.linspace(0.0, depth + fit.rubber_free_length_m, samples)
+    free = _peg_radius(scenario, u)
+    inside = u <= depth
+    delta = np.where(inside, np.clip(free - r_h, 0.0, None), 0.0)
+    share = np.r_[0.0, np.cumsum(0.5 * (delta[1:] + delta[:-1]) * np.diff(u))]
+    if share[-1] <= 0:
+        return 0.0, 0.0  # not engaged at the run's depth: nothing loads the body
+    W = share / share[-1]
+    radius = np.where(inside, np.minimum(free, r_h), free)
+    torsion = np.trapezoid(W**2 / (G * 0.5 * math.pi * radius**4), u)
+    axial = np.trapezoid(W**2 / (E * math.pi * radius**2), u)
+    return float(axial), float(torsion)
 
 
 def nose_interference_area(peg_radius_m: float, hole_radius_m: float) -> float:
@@ -193,7 +263,7 @@ def summarize(scenario: Scenario, table: np.ndarray) -> dict[str, Any]:
     """The interference fields of summary.json (module docstring), from a run's table."""
     depth = table[:, DEPTH] * 1e-3
     if len(depth) == 0 or depth.max() < scenario.run.depth_m:
-        return {"fa_n": None, "mt_nm": None, "h_w_mm": None}
+        return {"fa_n": None, "mt_nm": None, "h_w_mm": None, "h_w_peaks_mm": None}
     # One depth for every strategy (f_a of a taper grows ~25 %/mm): the last full cycle's.
     span = 2.0 * scenario.controller.motion_step_m
     at = scenario.run.depth_m - 0.5 * span
@@ -202,6 +272,8 @@ def summarize(scenario: Scenario, table: np.ndarray) -> dict[str, Any]:
     k = scenario.effective_r_over_h
     r_h = 0.5 * scenario.cell.hole_diameter_m
     last = depth >= at - 0.5 * span
+    fa_peak, mt_peak = float(np.max(-table[last, FZ])), float(np.max(np.abs(table[last, MZ])))
+    k_twist = tool_spring(scenario.cell_config())[0][5]  # sensor, grasp and rubber in series
     return {
         "fa_n": fa,
         "mt_nm": mt,
@@ -209,7 +281,13 @@ def summarize(scenario: Scenario, table: np.ndarray) -> dict[str, Any]:
         "h_w_theory_mm": 1e3 * theory.wrench_pitch(r_h, k) if k > 0 else 0.0,
         "fa_theory_n": fa_th,
         "mt_theory_nm": mt_th,
-        "fa_peak_n": float(np.max(-table[last, FZ])),
+        "fa_peak_n": fa_peak,
+        "mt_peak_nm": mt_peak,
+        "h_w_peaks_mm": 1e3 * mt_peak / fa_peak if fa_peak > 0 else None,
+        # The twist a reversal undoes elastically before the interface turns back (2 M_t / k),
+        # beside the tool's stroke (motion step / h) it takes out of.
+        "windup_deg": math.degrees(2.0 * mt_peak / k_twist),
+        "stroke_deg": math.degrees(scenario.controller.motion_step_m * k / r_h),
         "interference_depth_mm": 1e3 * at,
     }
 
@@ -219,7 +297,17 @@ class Interference(Experiment):
 
     name = "interference"
     section = InterferenceSection
-    comparison_keys = ("fa_n", "fa_theory_n", "mt_nm", "mt_theory_nm", "h_w_mm", "h_w_theory_mm")
+    comparison_keys = (
+        "fa_n",
+        "fa_theory_n",
+        "mt_nm",
+        "mt_theory_nm",
+        "h_w_mm",
+        "h_w_theory_mm",
+        "fa_peak_n",
+        "mt_peak_nm",
+        "h_w_peaks_mm",
+    )
 
     def run(self, scenario: Scenario, progress: Progress | None = None) -> RunResult:
         result = run_insertion_scenario(scenario, progress, screw_radius_m=screw_radius_m(scenario))
@@ -230,7 +318,10 @@ class Interference(Experiment):
         insertion_setup.preflight(scenario, screw_radius_m(scenario))
 
     def validity(self, result: RunResult) -> tuple[list[str], list[str]]:
-        return insertion_setup.validity(result, radial_clearance_m=None)  # no clearance
+        warnings, invalid = insertion_setup.validity(result, radial_clearance_m=None)
+        if section_of(result.scenario).rubber_free_length_m is not None:
+            invalid.append(RUBBER_BODY_NOT_CONVERGED)
+        return warnings, invalid
 
     def figures(self, result: RunResult, folder: Path) -> list[str]:
         return Clearance().figures(result, folder)  # F_z against depth, as for a clearance fit
@@ -248,8 +339,12 @@ class Interference(Experiment):
 
     def derived_columns(self, r_over_h: float, row: dict[str, Any]) -> dict[str, Any]:
         """R_h = h'_W / h_W in % (Table 4's matching rate)."""
-        theory_mm = row["h_w_theory_mm"]
-        return {"rh_pct": 100 * row["h_w_mm"] / theory_mm if theory_mm else None}
+        theory_mm, peaks_mm = row["h_w_theory_mm"], row.get("h_w_peaks_mm")
+        return {
+            "rh_pct": 100 * row["h_w_mm"] / theory_mm if theory_mm else None,
+            # Table 4's own reading: f_a and M_t at the peaks of F_z and M_z
+            "rh_peaks_pct": 100 * peaks_mm / theory_mm if theory_mm and peaks_mm else None,
+        }
 
     def comparison_figures(self, runs, folder: Path) -> list[str]:
         return Clearance().comparison_figures(runs, folder)

@@ -78,7 +78,7 @@ class PointContactSection(ExperimentSection):
     discard_fraction: float = param(0.3, ge=0, lt=0.9)
     contact_depth_m: float = param(5.0, "mm")
 
-    def apply_to_cell(self, cell: CellConfig) -> CellConfig:
+    def apply_to_cell(self, cell: CellConfig, scenario: Scenario) -> CellConfig:
         """What the bench changes in the cell: a tilted plane instead of the hole."""
         return dataclasses.replace(
             cell,

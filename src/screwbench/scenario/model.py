@@ -42,8 +42,9 @@ class ExperimentSection(ABC):  # noqa: B024 (a base type with defaults, nothing 
         needs of the rest of the scenario)."""
         check_bounds(self, prefix)
 
-    def apply_to_cell(self, cell: CellConfig) -> CellConfig:
-        """The cell as this experiment builds it (its fixture and what it changes)."""
+    def apply_to_cell(self, cell: CellConfig, scenario: Scenario) -> CellConfig:
+        """The cell as this experiment builds it (its fixture and what it changes), for
+        `scenario` (whose other sections it may read: the run's depth, the controller)."""
         return cell
 
 
@@ -148,7 +149,7 @@ class Scenario:
             setpoint_ramp_s=self.controller.control_period_s,
             sensor=dataclasses.replace(self.sensor, seed=seed),
         )
-        return cell if self.section is None else self.section.apply_to_cell(cell)
+        return cell if self.section is None else self.section.apply_to_cell(cell, self)
 
     def hole_pose_error_record(self) -> dict[str, Any]:
         """`hole_pose_error` in the scenario's units, for summary.json (what this run drew)."""

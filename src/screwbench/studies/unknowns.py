@@ -194,6 +194,15 @@ UNKNOWNS: list[Unknown] = [
         source="65 Shore A, Gent's relation",
         kind="set",
     ),
+    Unknown(
+        quantity="rubber peg's body: the rubber that twists and stretches (Table 4)",
+        value="none: a rigid body (interference.rubber_free_length_mm null)",
+        source="chosen: the paper does not say how its peg was built or held; a solid 65 Shore A "
+        "body (G J / L: 7-74 N m/rad for 20-0 mm free) winds up 2 M_t / k_t per reversal, more "
+        "than the stroke at r/h 0.3 from 5 mm free (R_h 17-59 % against the paper's 82 %), and "
+        "is not converged in the time step (docs/experiments.md)",
+        kind="chosen",
+    ),
 ]
 
 CALIBRATED = {
