@@ -59,7 +59,7 @@ class InterferenceSection(ExperimentSection):
     tension and in torsion (`rubber_body_compliance`: E A and G J of the free length above the
     mouth and of the engaged length, loaded as the friction loads them), in series with the
     grasp; null: the peg's body is rigid (a rubber skin on a rigid core). The paper does not say
-    how its peg was built or held (docs/interference.md: what each choice gives).
+    how its peg was built or held (docs/experiments.md, section 2: what each choice gives).
     """
 
     bore: ElasticBore = param(factory=ElasticBore, flat=True)
@@ -110,14 +110,19 @@ RUBBER_BODY_NOT_CONVERGED = (
 )
 
 
+def taper_slope(scenario: Scenario) -> float:
+    """dr/du of the peg's taper, its radius' rise per height (tan alpha; 0 for a straight peg)."""
+    fit = section_of(scenario)
+    if fit.taper_top_diameter_m is None:
+        return 0.0
+    return 0.5 * (fit.taper_top_diameter_m - scenario.cell.peg_diameter_m) / fit.taper_length_m
+
+
 def _peg_radius(scenario: Scenario, height_m: np.ndarray) -> np.ndarray:
     """The rubber peg's free radius at `height_m` above its tool point (the taper's tip)."""
-    cell, fit = scenario.cell, section_of(scenario)
-    r_tip = 0.5 * cell.peg_diameter_m
-    if fit.taper_top_diameter_m is None:
-        return np.full_like(height_m, r_tip)
-    slope = (0.5 * fit.taper_top_diameter_m - r_tip) / fit.taper_length_m
-    return r_tip + slope * np.minimum(height_m, fit.taper_length_m)
+    fit = section_of(scenario)
+    height = np.minimum(height_m, fit.taper_length_m)
+    return 0.5 * scenario.cell.peg_diameter_m + taper_slope(scenario) * height
 
 
 def rubber_body_compliance(scenario: Scenario, samples: int = 4001) -> tuple[float, float]:
@@ -181,7 +186,7 @@ def interference_area(scenario: Scenario, depth_m: float) -> float:
     if fit.taper_top_diameter_m is None:
         engaged = max(depth_m, 0.0)
         return max(r_tip - r_h, 0.0) * engaged + nose_interference_area(r_tip, r_h)
-    slope = (0.5 * fit.taper_top_diameter_m - r_tip) / fit.taper_length_m
+    slope = taper_slope(scenario)
     # delta(u) = r_tip + slope u - r_h, u = height above the tool point, up to the mouth.
     u0 = max((r_h - r_tip) / slope, 0.0)  # where the cone reaches the bore
     u1 = min(max(depth_m, 0.0), fit.taper_length_m)
@@ -202,9 +207,7 @@ def theory_wrench(scenario: Scenario, depth_m: float) -> tuple[float, float]:
     radial = 2.0 * math.pi * E_e * interference_area(scenario, depth_m)  # sum of N
     mu = scenario.cell.friction
     r_h = 0.5 * scenario.cell.hole_diameter_m
-    wedge = 0.0
-    if fit.taper_top_diameter_m is not None:
-        wedge = 0.5 * (fit.taper_top_diameter_m - scenario.cell.peg_diameter_m) / fit.taper_length_m
+    wedge = taper_slope(scenario)
     return (theory.mu_axial(mu, k) + wedge) * radial, theory.mu_tangential(mu, k) * radial * r_h
 
 
