@@ -1,10 +1,11 @@
 """Raw speed of the cell: microseconds per mj_step in free space and in wall contact.
 
 Prints, from one run on this machine: us per step for the arm holding still above the hole
-and for the peg pressed against the bore wall (20 N), and the realtime factor (timestep / step
-time) of each. With `--against REV` it measures the cell of that git revision too, in the same
-run (a temporary worktree; three interleaved rounds each, best of each), and prints the ratio
-of the in-contact step costs.
+and for the peg pressed against the bore wall (20 N), with every side pair evaluated and with
+only those the peg can reach within a control period (`cell.reach`, what a run does), and the
+realtime factor (timestep / step time) of each. With `--against REV` it measures the cell of
+that git revision too, in the same run (a temporary worktree; three interleaved rounds each,
+best of each), and prints the ratio of the in-contact step costs.
 
 Run: python scripts/bench_cell.py [--robot irb1200_5_09] [--steps 5000] [--against 30f68b6]
 """
@@ -102,6 +103,12 @@ def main() -> None:
         mujoco.mj_step(m, pressed)
     ncon = pressed.ncon
     t_contact = _time_steps(m, pressed, args.steps)
+    # The pairs a resting peg can reach within a 12 ms control period (`cell.reach`); the
+    # state is re-pressed from the same start so that both measure the same contact.
+    cell.stage_contacts(pressed, 0.012)
+    acting, pruned = int(cell.stages.acting.sum()), cell.stages.pruned
+    t_pruned = _time_steps(m, pressed, args.steps)
+    cell.stage_contacts(pressed)  # every staged pair again
 
     print(
         f"cell {cell.profile.name}: timestep {dt * 1e3:g} ms, {cell.config.hole_facets} "
@@ -110,9 +117,17 @@ def main() -> None:
     print(f"  free space   : {t_free * 1e6:7.1f} us/step  realtime x{dt / t_free:6.1f}")
     print(
         f"  wall contact : {t_contact * 1e6:7.1f} us/step  realtime x{dt / t_contact:6.1f}"
-        f"  ({ncon} contacts, peg pressed at 20 N)"
+        f"  ({ncon} contacts, peg pressed at 20 N, every side pair evaluated)"
     )
-    print(f"  contact / free step cost ratio: {t_contact / t_free:.2f}")
+    print(
+        f"  wall contact, reachable pairs only: {t_pruned * 1e6:7.1f} us/step  realtime "
+        f"x{dt / t_pruned:6.1f}  ({acting} of the stage's pairs act"
+        f"{'' if pruned else ', none pruned'})"
+    )
+    print(
+        f"  contact / free step cost ratio: {t_contact / t_free:.2f} every pair, "
+        f"{t_pruned / t_free:.2f} reachable pairs only"
+    )
 
 
 if __name__ == "__main__":

@@ -1,12 +1,17 @@
-"""End-to-end speed of a Table 5 run against raw MuJoCo stepping, and sweep scaling.
+"""End-to-end speed of a Table 5 run against raw MuJoCo stepping, sweep scaling, jam-study
+throughput.
 
-Prints, measured in this one process run:
-- the Table 5 linear run (scenarios/table5.yaml) end to end on one core: realtime factor;
-- the time spent inside mj_step during that same run (the raw stepping cost of the same model)
-  and the ratio end-to-end / raw stepping;
-- a 10-run sweep on 1 and on 2 worker processes, and the speed-up.
+Prints, measured in this one process run (these machines are noisy: the single runs are
+interleaved, pruned and unpruned, best of `--rounds` each):
+- the Table 5 run (scenarios/table5.yaml; linear and screw r/h 2) end to end on one core:
+  realtime factor, the time inside mj_step (raw stepping) and the ratio end-to-end / raw, the
+  Python cost per control period, with only the reachable pairs evaluated (`cell.reach`, the
+  default) and with every staged pair (`run.prune_pairs=false`): the speed-up of the pruning;
+- a 10-run sweep (6 mm deep) on 1 and on 2 worker processes, and the speed-up;
+- with `--jam N`: the jam study (scenarios/jam_rate.yaml, its first N draws x 3 strategies) on
+  2 workers, in runs per minute.
 
-Run: python scripts/bench_run.py [--sweep-depth-mm 6]
+Run: python scripts/bench_run.py [--rounds 2] [--sweep-depth-mm 6] [--jam 40]
 """
 
 from __future__ import annotations
@@ -16,36 +21,66 @@ import tempfile
 import time
 from pathlib import Path
 
+import screwbench.sim.insertion as insertion
 from screwbench import run_scenario
 from screwbench.scenario import load_scenario
 from screwbench.studies.grid import run_grid
+from screwbench.studies.random_sweep import run_sweep_file
 
-SCENARIO = Path(__file__).resolve().parents[1] / "scenarios" / "table5.yaml"
+ROOT = Path(__file__).resolve().parents[1]
+SCENARIO = ROOT / "scenarios" / "table5.yaml"
+JAM = ROOT / "scenarios" / "jam_rate.yaml"
+CASES = {"linear": [], "screw r/h 2": ["controller.strategy=screw", "controller.r_over_h=2"]}
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument(
-        "--sweep-depth-mm",
-        type=float,
-        default=6.0,
-        help="insertion depth of the sweep runs (shorter = faster bench)",
-    )
-    args = parser.parse_args()
+def _single(overrides: list[str]) -> dict[str, float]:
+    """One run: end to end, inside mj_step, inside the loop, control periods."""
+    loop: dict[str, float] = {}
+    run = insertion._Loop.run
 
-    result = run_scenario(load_scenario(SCENARIO))
-    s = result.summary
-    print(
-        f"Table 5 linear run ({s['status']}): {s['sim_time_s']:.1f} s simulated in "
-        f"{s['wall_time_s']:.2f} s -> realtime x{s['realtime_factor']:.1f} end to end"
-    )
-    print(
-        f"  inside mj_step: {s['mj_step_time_s']:.2f} s -> raw stepping realtime "
-        f"x{s['sim_time_s'] / s['mj_step_time_s']:.1f}; end to end / raw stepping = "
-        f"{s['wall_time_s'] / s['mj_step_time_s']:.2f}"
-    )
+    def timed(self, progress):
+        t0 = time.perf_counter()
+        out = run(self, progress)
+        loop["loop_s"] = time.perf_counter() - t0
+        loop["periods"] = self.stepper.periods
+        return out
 
-    depth = args.sweep_depth_mm
+    insertion._Loop.run = timed
+    try:
+        s = run_scenario(load_scenario(SCENARIO, overrides)).summary
+    finally:
+        insertion._Loop.run = run
+    return {
+        "wall_s": s["wall_time_s"],
+        "step_s": s["mj_step_time_s"],
+        "sim_s": s["sim_time_s"],
+        "python_us": 1e6 * (loop["loop_s"] - s["mj_step_time_s"]) / loop["periods"],
+    }
+
+
+def single_runs(rounds: int) -> None:
+    for name, overrides in CASES.items():
+        best: dict[bool, dict[str, float]] = {}
+        for _ in range(rounds):
+            for prune in (True, False):
+                r = _single([*overrides, f"run.prune_pairs={str(prune).lower()}"])
+                if prune not in best or r["wall_s"] < best[prune]["wall_s"]:
+                    best[prune] = r
+        for prune in (True, False):
+            r = best[prune]
+            print(
+                f"Table 5 {name}, {'reachable pairs' if prune else 'every staged pair'}: "
+                f"{r['sim_s']:.1f} s simulated in {r['wall_s']:.2f} s -> realtime "
+                f"x{r['sim_s'] / r['wall_s']:.1f} end to end; inside mj_step {r['step_s']:.2f} s "
+                f"(x{r['sim_s'] / r['step_s']:.1f}); end to end / raw stepping = "
+                f"{r['wall_s'] / r['step_s']:.2f}; Python {r['python_us']:.0f} us per period"
+            )
+        e2e = best[False]["wall_s"] / best[True]["wall_s"]
+        raw = best[False]["step_s"] / best[True]["step_s"]
+        print(f"  pruning speed-up ({name}): end to end x{e2e:.2f}, raw stepping x{raw:.2f}")
+
+
+def sweep(depth: float) -> None:
     grid = {
         "controller.r_over_h": [0, 0.6, 1, 1.5, 2],
         "run.depth_mm": [depth],
@@ -64,6 +99,36 @@ def main() -> None:
         f"({60 * n / times[1]:.1f} runs/min), 2 workers {times[2]:.1f} s "
         f"({60 * n / times[2]:.1f} runs/min): speed-up x{times[1] / times[2]:.2f}"
     )
+
+
+def jam(samples: int) -> None:
+    with tempfile.TemporaryDirectory() as tmp:
+        start = time.perf_counter()
+        result = run_sweep_file(JAM, Path(tmp) / "jam", workers=2, samples=samples, yes=True)
+        elapsed = time.perf_counter() - start
+    n = len(result.rows)
+    print(
+        f"jam study (scenarios/jam_rate.yaml, {samples} draws, {n} runs) on 2 workers: "
+        f"{elapsed:.0f} s, {60 * n / elapsed:.0f} runs/min "
+        f"(a 10 000-run study: {10_000 / (60 * n / elapsed):.0f} min)"
+    )
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--rounds", type=int, default=2, help="interleaved rounds per single run")
+    parser.add_argument(
+        "--sweep-depth-mm",
+        type=float,
+        default=6.0,
+        help="insertion depth of the sweep runs (shorter = faster bench)",
+    )
+    parser.add_argument("--jam", type=int, metavar="N", help="also the jam study's first N draws")
+    args = parser.parse_args()
+    single_runs(args.rounds)
+    sweep(args.sweep_depth_mm)
+    if args.jam:
+        jam(args.jam)
 
 
 if __name__ == "__main__":

@@ -163,6 +163,8 @@ class CellConfig:
         timestep_s: MuJoCo timestep.
         mouth_timestep_s: MuJoCo timestep while the tip crosses the mouth (the mouth stage's
             pairs act, `cell.stages`); None: `timestep_s` throughout.
+        prune_pairs: a `Stepper` evaluates only the staged pairs the peg can reach within the
+            control period (`cell.reach`; bit-identical results, fewer narrow-phase calls).
         setpoint_ramp_s: the robot controller's interpolator: each new joint target is
             reached along a straight ramp of this duration (MuJoCo integrator dynamics on the
             servos' set-points, `Cell.set_joint_targets`). None: set-points act at once.
@@ -209,6 +211,7 @@ class CellConfig:
     approach_height_m: float = derived(0.005)
     timestep_s: float = derived(0.0005)  # converged (docs/robustness.md)
     mouth_timestep_s: float | None = derived(None)
+    prune_pairs: bool = derived(True)
     setpoint_ramp_s: float | None = derived(None)
     sensor: SensorConfig = derived(factory=SensorConfig.ideal)
     fixture: str = derived("rigid_bore")

@@ -15,6 +15,7 @@ import numpy as np
 from screwbench.cell.config import CellConfig
 from screwbench.cell.frames import pose
 from screwbench.cell.mount import GRIP_ACTUATOR
+from screwbench.cell.reach import PairReach, PartnerBounds, PegCore
 from screwbench.cell.sensor import WrenchReader
 from screwbench.cell.stages import ContactStages, StageGeometry
 from screwbench.cell.tool import tip_compliance, tool_spring
@@ -83,7 +84,8 @@ class Cell:
         assert np.array_equal(self.actuator_ids, np.arange(6))
 
     def _contact_stages(self) -> ContactStages | None:
-        """The staged pairs of a chamfered peg in a bore (`screwbench.cell.stages`)."""
+        """The staged pairs of a chamfered peg in a bore (`screwbench.cell.stages`), pruned to
+        those in the peg's reach with `prune_pairs` (`cell.reach`)."""
         if self.stage_pairs is None:
             return None
         cfg, m = self.config, self.model
@@ -98,17 +100,37 @@ class Cell:
             top_face_m=-cfg.chamfer_depth_m,
             radial_clearance_m=cfg.radial_clearance_m,
         )
+        staged = np.concatenate([ids["mouth"], ids["capsule"], ids["cylinder"]])
         return ContactStages(
-            m, geometry, **ids, tip_site=self.peg_tip_site, T_world_hole=self.T_world_hole
+            m,
+            geometry,
+            **ids,
+            tip_site=self.peg_tip_site,
+            T_world_hole=self.T_world_hole,
+            reach=self._reach(staged) if cfg.prune_pairs else None,
         )
 
-    def stage_contacts(self, data: mujoco.MjData) -> None:
+    def _reach(self, pairs: np.ndarray) -> PairReach:
+        """The distance bounds of `pairs` (`cell.reach`)."""
+        m = self.model
+        peg_geoms = m.pair_geom1[pairs]
+        cores = {g: PegCore.of(m, [g], self.peg_tip_site) for g in set(peg_geoms.tolist())}
+        return PairReach(
+            m,
+            [cores[g] for g in peg_geoms.tolist()],
+            PartnerBounds.of(m, m.pair_geom2[pairs], self.T_world_hole),
+            self.peg_tip_site,
+            self.T_world_hole,
+        )
+
+    def stage_contacts(self, data: mujoco.MjData, horizon_s: float | None = None) -> None:
         """Switch the staged pairs for the peg's pose in `data`, and MuJoCo's timestep with them:
         `CellConfig.mouth_timestep_s` while the mouth's pairs act, `timestep_s` otherwise (no-op
-        without stages)."""
+        without stages). With `horizon_s`, the time until the next call, only the pairs the peg
+        can reach before then act (`cell.reach`)."""
         if self.stages is None:
             return
-        self.stages.update(data)
+        self.stages.update(data, horizon_s)
         fine = self.config.mouth_timestep_s
         if fine is not None:
             mouth = self.stages.active is not None and self.stages.active[0]

@@ -22,8 +22,10 @@ pairs by depth and tilt keeps every contact on the real geometry:
 
 A pair is switched off by pointing it at a parking geom 10 m away (`PARKING_GEOM`: MuJoCo's
 bounding-sphere filter then skips it before the narrow phase; a negative margin does not, the
-narrow phase still runs and reports the contact); `ContactStages.update` switches only when a
-stage changes.
+narrow phase still runs and reports the contact). Within the stage's groups, a caller that says
+when it will next call (`Stepper`: every control period) gets only the pairs the peg can reach
+before then (`cell.reach`: the facets beside the peg). `ContactStages.update` writes the pairs
+only when the set changes.
 """
 
 from __future__ import annotations
@@ -34,11 +36,14 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
+from screwbench.cell.reach import PairReach
+
 APPROACH_M = 0.3e-3  # a tip this far above the top face meets nothing: every pair is off
 RIM_INSIDE_M = 0.02e-3
 RIM_OFFSET_SLACK_M = 5e-6  # a rim this far beyond the clearance off the axis is still inside
 SEATED_M = 0.3e-3  # a rim this far below the walls' top is in the bore whatever its offset
 PHANTOM_FRACTION = 0.05
+RESELECT_PERIODS = 10  # a selection of reachable pairs is redone at least this often
 PARKING_GEOM = "pair_parking"  # where switched-off pairs point (added by `cell.build`)
 PARKING_POS_M = (10.0, 10.0, 10.0)
 
@@ -80,7 +85,78 @@ class StageGeometry:
         )
 
 
-class ContactStages:
+class PairSwitch:
+    """Switches a cell's pairs on and off by pointing them at the parking geom, and within the
+    pairs a subclass's rule lets act (`candidates`: `ContactStages`' stage groups), keeps only
+    those the peg can reach before the next call (`cell.reach`).
+
+    Args:
+        model: the compiled cell (its `pair_geom2` is what is switched).
+        pair_ids: the pairs it switches.
+        reach: the distance bounds of those pairs (None: no pruning).
+    """
+
+    def __init__(
+        self, model: mujoco.MjModel, pair_ids: np.ndarray, reach: PairReach | None = None
+    ) -> None:
+        self.model, self.reach = model, reach
+        self.pair_ids = np.asarray(pair_ids, dtype=int)
+        self.partners = model.pair_geom2[self.pair_ids].copy()
+        self.parking = model.geom(PARKING_GEOM).id
+        self.active: tuple[bool, bool, bool] | None = None  # a stage, for subclasses with one
+        self.acting = np.ones(len(self.pair_ids), dtype=bool)  # per pair of `pair_ids`
+        self.pruned = False  # whether a candidate is off as out of the peg's reach
+        self._candidates = self.acting
+        self._written: np.ndarray | None = None
+        self._periods = 0  # updates since the last selection
+
+    def update(self, data: mujoco.MjData, horizon_s: float | None = None) -> None:
+        """Switch the pairs for the peg's pose in `data` (after mj_forward / mj_step); with
+        `horizon_s` (the time until the next call) only those the peg can reach by then."""
+        raise NotImplementedError
+
+    def _switch(
+        self, data: mujoco.MjData, horizon_s: float | None, candidates: np.ndarray, new: bool
+    ) -> None:
+        """Let `candidates` act, or with `horizon_s` those of them the peg can reach. The last
+        selection stays valid while the peg is well within its budget (`outran` catches the
+        rest); it is made afresh for `new` candidates, past half the budget, or every
+        `RESELECT_PERIODS` to drop pairs the peg has left behind."""
+        if horizon_s is None or self.reach is None or not candidates.any():
+            self._candidates, self.pruned = candidates, False
+            self._write(candidates)
+            return
+        self._periods += 1
+        if (
+            new
+            or not self.pruned
+            or self._periods >= RESELECT_PERIODS
+            or self.reach.outran(data, 0.5)
+        ):
+            acting = self.reach.select(data, horizon_s, candidates)
+            self._candidates, self.pruned = candidates, bool((candidates & ~acting).any())
+            self._periods = 0
+            self._write(acting)
+
+    def outran(self, data: mujoco.MjData) -> bool:
+        """Whether the peg in `data` may have come within reach of a pair switched off at the
+        last selection (`Stepper` then steps the period again with every candidate on)."""
+        return self.reach is not None and self.reach.outran(data)
+
+    def act_all(self) -> None:
+        """Every candidate of the last update on."""
+        self.pruned = False
+        self._write(self._candidates)
+
+    def _write(self, acting: np.ndarray) -> None:
+        self.acting = acting
+        if self._written is not None and np.array_equal(acting, self._written):
+            return
+        self.model.pair_geom2[self.pair_ids] = np.where(acting, self.partners, self.parking)
+        self._written = acting
+
+
+class ContactStages(PairSwitch):
     """The pair groups of a chamfered peg and the rule that switches them (module docstring).
 
     Args:
@@ -88,6 +164,7 @@ class ContactStages:
         geometry: peg and bore dimensions.
         mouth, capsule, cylinder: pair ids of the three groups.
         tip_site, T_world_hole: where the peg's end face is, and the bore's frame.
+        reach: the distance bounds of the pairs, in the order mouth, capsule, cylinder.
     """
 
     def __init__(
@@ -100,14 +177,16 @@ class ContactStages:
         cylinder: np.ndarray,
         tip_site: int,
         T_world_hole: np.ndarray,
+        reach: PairReach | None = None,
     ) -> None:
-        self.model, self.geometry = model, geometry
+        super().__init__(model, np.concatenate([mouth, capsule, cylinder]), reach)
+        self.geometry = geometry
         self.groups = {"mouth": mouth, "capsule": capsule, "cylinder": cylinder}
-        self.partners = {k: model.pair_geom2[ids].copy() for k, ids in self.groups.items()}
-        self.parking = model.geom(PARKING_GEOM).id
+        self._group_of = np.repeat(np.arange(3), [len(mouth), len(capsule), len(cylinder)])
         self.tip_site = tip_site
         self.hole_origin, self.hole_axis = T_world_hole[:3, 3].copy(), T_world_hole[:3, 2].copy()
-        self.active: tuple[bool, bool, bool] | None = None
+        self._origin, self._axis = self.hole_origin.tolist(), self.hole_axis.tolist()
+        self._masks: dict[tuple[bool, bool, bool], np.ndarray] = {}
 
     def stage(
         self, depth_m: float, cos_tilt: float, rim_offset_m: float = 0.0
@@ -130,17 +209,27 @@ class ContactStages:
         capsule = cos_tilt >= math.cos(g.max_capsule_tilt_rad)
         return not side, side and capsule, side and not capsule
 
-    def update(self, data: mujoco.MjData) -> None:
-        """Switch the groups for the peg's pose in `data` (after mj_forward / mj_step)."""
-        axis = data.site_xmat[self.tip_site][2::3]  # the peg's axis, pointing into the hole
-        rim = (
-            data.site_xpos[self.tip_site] - self.geometry.rim_above_tip_m * axis - self.hole_origin
-        )
-        depth = float(rim @ self.hole_axis)
-        offset = float(np.linalg.norm(rim - depth * self.hole_axis))
-        active = self.stage(depth, float(axis @ self.hole_axis), offset)
-        if active == self.active:
-            return
-        for (name, ids), on in zip(self.groups.items(), active, strict=True):
-            self.model.pair_geom2[ids] = self.partners[name] if on else self.parking
-        self.active = active
+    def update(self, data: mujoco.MjData, horizon_s: float | None = None) -> None:
+        """Switch the pairs for the peg's pose in `data` (after mj_forward / mj_step): the
+        stage's groups, and with `horizon_s` (the time until the next call) within them only
+        the pairs the peg can reach before then (`cell.reach`)."""
+        # Plain floats: this runs every control period.
+        m = data.site_xmat[self.tip_site].tolist()
+        u = (m[2], m[5], m[8])  # the peg's axis, pointing into the hole
+        p = data.site_xpos[self.tip_site].tolist()
+        o, a, h = self._origin, self._axis, self.geometry.rim_above_tip_m
+        rim = [p[i] - h * u[i] - o[i] for i in range(3)]
+        depth = rim[0] * a[0] + rim[1] * a[1] + rim[2] * a[2]
+        offset = math.sqrt(max(0.0, rim[0] ** 2 + rim[1] ** 2 + rim[2] ** 2 - depth * depth))
+        active = self.stage(depth, u[0] * a[0] + u[1] * a[1] + u[2] * a[2], offset)
+        groups = self._groups(active)
+        new, self.active = active != self.active, active
+        self._switch(data, horizon_s, groups, new)
+
+    def _groups(self, active: tuple[bool, bool, bool] | None) -> np.ndarray:
+        """Per pair of `pair_ids`: whether its group acts in the stage `active`."""
+        key = active or (False, False, False)
+        if (mask := self._masks.get(key)) is None:
+            mask = self._masks[key] = np.asarray(key)[self._group_of]
+            mask.flags.writeable = False
+        return mask

@@ -5,7 +5,10 @@ Every loop that drives a cell by set-points (the insertion loop, the point-conta
 friction probe, a settle at rest) advances it with a `Stepper`: `substeps` MuJoCo steps of one
 control period with the set-points held, the contact stages switched for where the peg now is
 (`cell.stages`; the stage also sets MuJoCo's step, finer in the mouth, and the count of
-substeps follows it), a health check every `HEALTH_EVERY` periods, and the F/T sensor read through
+substeps follows it; within the stage only the pairs the peg can reach in the period act, and
+a period in which the peg came nearer a switched-off pair than the bound allowed is stepped
+again from its start with every staged pair on: `cell.reach`), a health check every
+`HEALTH_EVERY` periods, and the F/T sensor read through
 persistent views into MjData (attribute lookups cost about a microsecond each). The time spent
 inside mj_step is kept (`step_time_s`) for the speed benchmarks.
 """
@@ -25,6 +28,8 @@ from screwbench.cell.sensor import WrenchReader
 from screwbench.units import whole_steps
 
 HEALTH_EVERY = 25  # control periods between checks for MuJoCo warnings and non-finite state
+_STATE = mujoco.mjtState.mjSTATE_INTEGRATION  # all that the next step depends on
+REACH_CHECK_S = 1e-3  # time between checks that the peg stayed within the pairs' reach
 
 
 def health_check(data: mujoco.MjData) -> str:
@@ -80,7 +85,10 @@ class Stepper:
         self.substeps = self._substeps()
         self.reader = reader or cell.wrench_reader(sample_period_s=period_s)
         self.periods = 0
+        self.repeated_periods = 0  # stepped again: the peg outran the pruned pairs' reach
         self.step_time_s = 0.0
+        self._state = np.empty(mujoco.mj_stateSize(self.model, _STATE))
+        self._warnings = np.zeros_like(data.warning.number)
         self._sensor_raw = data.sensordata[cell.force_adr : cell.force_adr + 6]
         self._R_site = data.site_xmat[cell.ft_site].reshape(3, 3)
 
@@ -89,15 +97,44 @@ class Stepper:
         `HEALTH_EVERY` periods, from the first)."""
         if self.model.opt.timestep != self._timestep_s:  # a stage set a finer or coarser step
             self.substeps = self._substeps()
-        t0 = time.perf_counter()
-        mujoco.mj_step(self.model, self.data, nstep=self.substeps)
-        self.step_time_s += time.perf_counter() - t0
+        stages = self.cell.stages
+        if stages is not None and stages.pruned:
+            self._step_pruned(stages)
+        else:
+            self._mj_step(self.substeps)
         self.cell.follow_grip_slip(self.data)
         k, self.periods = self.periods, self.periods + 1
         if k % HEALTH_EVERY == 0 and (reason := health_check(self.data)):
             return reason
-        self.cell.stage_contacts(self.data)  # which peg geoms meet what, from where the peg is
+        # which peg geoms meet what, from where the peg is and where it can be by the next call
+        self.cell.stage_contacts(self.data, self.period_s)
         return ""
+
+    def _mj_step(self, n: int) -> None:
+        """`n` MuJoCo steps, timed (`step_time_s`: the raw stepping cost, nothing of Python's)."""
+        t0 = time.perf_counter()
+        mujoco.mj_step(self.model, self.data, nstep=n)
+        self.step_time_s += time.perf_counter() - t0
+
+    def _step_pruned(self, stages) -> None:
+        """One period with some staged pairs off as out of reach: in chunks of
+        `REACH_CHECK_S`, and again from the period's start with every pair of the stage on
+        if the peg moved as far as the nearest switched-off pair (`cell.reach`)."""
+        m, d = self.model, self.data
+        mujoco.mj_getState(m, d, self._state, _STATE)
+        self._warnings[:] = d.warning.number
+        done, chunk = 0, max(1, int(REACH_CHECK_S / self._timestep_s + 1e-9))
+        while done < self.substeps:
+            n = min(chunk, self.substeps - done)
+            self._mj_step(n)
+            done += n
+            if stages.outran(d):
+                mujoco.mj_setState(m, d, self._state, _STATE)
+                d.warning.number[:] = self._warnings
+                stages.act_all()
+                self._mj_step(self.substeps)
+                self.repeated_periods += 1
+                return
 
     def _substeps(self) -> int:
         """MuJoCo steps per control period at the model's current timestep (the period must

@@ -77,6 +77,7 @@ def run_insertion_scenario(
     summary["hole_pose_error"] = scenario.hole_pose_error_record()
     summary["scenario"] = scenario.to_dict()
     summary["mj_step_time_s"] = outcome.step_time_s
+    summary["periods_repeated"] = outcome.periods_repeated
     return RunResult(
         scenario=scenario,
         status=outcome.status,

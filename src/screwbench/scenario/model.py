@@ -146,6 +146,7 @@ class Scenario:
             approach_height_m=self.run.approach_m,
             timestep_s=self.run.timestep_s,
             mouth_timestep_s=_finer(self.run.mouth_timestep_s, self.run.timestep_s),
+            prune_pairs=self.run.prune_pairs,
             setpoint_ramp_s=self.controller.control_period_s,
             sensor=dataclasses.replace(self.sensor, seed=seed),
         )

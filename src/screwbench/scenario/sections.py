@@ -116,6 +116,9 @@ class RunConfig:
     push on the 0.15 kg peg (docs/jamming.md, "contact passed through").
     `seed` seeds every draw of the run (fixture error, sensor noise, bias and drift): an
     integer in [0, 2^32 - 1].
+    `prune_pairs`: each control period, only the wall, edge and chamfer pairs the peg can reach
+    before the next are evaluated (`cell.reach`); a run is bit-identical with it off (every
+    staged pair evaluated every step), only slower. A check, not a physical setting.
     """
 
     depth_m: float = param(30.0, "mm", gt=0)
@@ -127,6 +130,7 @@ class RunConfig:
     jam_speed_fraction: float = param(0.1, gt=0, lt=1)
     approach_m: float = param(1.0, "mm", ge=0)
     max_time_s: float | None = param(None, "s", gt=0)
+    prune_pairs: bool = True
 
     def validate(self, prefix: str = "run") -> None:
         """Raise `ConfigError` naming the first invalid field."""

@@ -73,13 +73,15 @@ MISSED_BAND_M = 0.05e-3  # a stalled tip this close to the top face sits on it
 
 @dataclass(frozen=True, kw_only=True)
 class InsertionOutcome:
-    """How the loop ended: status, reason, the table (`sim.result.COLUMNS`) and the time
-    spent inside mj_step."""
+    """How the loop ended: status, reason, the table (`sim.result.COLUMNS`), the time
+    spent inside mj_step, and the control periods stepped twice because the peg outran the
+    pruned pairs' reach (`cell.reach`)."""
 
     status: str
     reason: str
     table: np.ndarray
     step_time_s: float
+    periods_repeated: int = 0
 
 
 def run_insertion(
@@ -99,6 +101,7 @@ def run_insertion(
         reason=reason,
         table=loop.table[: loop.rows],
         step_time_s=loop.stepper.step_time_s,
+        periods_repeated=loop.stepper.repeated_periods,
     )
 
 

@@ -1,0 +1,103 @@
+"""Where one run's time goes: per contact stage, MuJoCo's step and narrow phase (its timers);
+per control period, the Python around the steps (the loop's parts, timed in place).
+
+Prints, for one run of SCENARIO (default scenarios/table5.yaml) with KEY=VALUE overrides: for
+each stage (approach, mouth, side) the MuJoCo steps, us per step and per narrow phase, and the
+wall time; then the loop's parts in us per call and per control period.
+
+Run: python scripts/profile_run.py [SCENARIO] [KEY=VALUE ...]
+e.g. python scripts/profile_run.py scenarios/table5.yaml run.prune_pairs=false
+"""
+
+from __future__ import annotations
+
+import functools
+import sys
+import time
+from collections import defaultdict
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+import screwbench.cell.handle as handle
+import screwbench.cell.stepping as stepping
+import screwbench.sim.insertion as insertion
+from screwbench import load_scenario, run_scenario
+
+DEFAULT = Path(__file__).resolve().parents[1] / "scenarios" / "table5.yaml"
+STAGES = {
+    (False, False, False): "approach",
+    (True, False, False): "mouth",
+    (False, True, False): "side (capsule)",
+    (False, False, True): "side (cylinder)",
+}
+PARTS = [
+    (stepping.Stepper, "_mj_step", "MuJoCo steps"),
+    (stepping.Stepper, "_step_pruned", "a pruned period (steps, checks, repeats)"),
+    (handle.Cell, "stage_contacts", "stage update and pair selection"),
+    (insertion._Loop, "_next_set_point", "Eq. 41/42 and the Jacobian solve"),
+    (stepping.Stepper, "wrench", "the sensor model"),
+    (insertion._Loop, "run", "the whole loop"),
+]
+
+
+def main() -> None:
+    args = sys.argv[1:]
+    path = Path(args.pop(0)) if args and "=" not in args[0] else DEFAULT
+    per_stage: dict[str, np.ndarray] = defaultdict(lambda: np.zeros(3))
+    spent: dict[str, float] = defaultdict(float)
+    calls: dict[str, int] = defaultdict(int)
+    T = mujoco.mjtTimer
+    advance = stepping.Stepper.advance
+
+    def staged_advance(self):
+        d, stages = self.data, self.cell.stages
+        name = STAGES.get(stages.active if stages else None, "no stages")
+        before = (d.timer[T.mjTIMER_STEP].duration, d.timer[T.mjTIMER_COL_NARROW].duration)
+        steps = d.timer[T.mjTIMER_STEP].number
+        out = advance(self)
+        per_stage[name] += [
+            d.timer[T.mjTIMER_STEP].duration - before[0],
+            d.timer[T.mjTIMER_COL_NARROW].duration - before[1],
+            d.timer[T.mjTIMER_STEP].number - steps,
+        ]
+        return out
+
+    stepping.Stepper.advance = staged_advance
+    for owner, name, label in PARTS:
+        f = getattr(owner, name)
+
+        @functools.wraps(f)
+        def timed(*a, _f=f, _label=label, **k):
+            t0 = time.perf_counter()
+            try:
+                return _f(*a, **k)
+            finally:
+                spent[_label] += time.perf_counter() - t0
+                calls[_label] += 1
+
+        setattr(owner, name, timed)
+    result = run_scenario(load_scenario(path, args))
+    s = result.summary
+    print(
+        f"{path.name} {' '.join(args)}: {s['status']}, {s['sim_time_s']:.1f} s simulated in "
+        f"{s['wall_time_s']:.2f} s (MuJoCo's timers on: slower than a plain run)"
+    )
+    for name, (step_s, narrow_s, n) in per_stage.items():
+        if n:
+            print(
+                f"  {name:16s} {int(n):7d} steps  {1e6 * step_s / n:6.1f} us/step  narrow phase "
+                f"{1e6 * narrow_s / n:6.1f} us/step  {step_s:.2f} s"
+            )
+    periods = calls["stage update and pair selection"] or 1
+    for _, _, label in PARTS:
+        if calls[label]:
+            print(
+                f"  {label:42s} {spent[label]:6.2f} s  {1e6 * spent[label] / calls[label]:8.1f} "
+                f"us/call  {1e6 * spent[label] / periods:8.1f} us/period"
+            )
+
+
+if __name__ == "__main__":
+    main()
