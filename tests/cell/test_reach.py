@@ -113,8 +113,10 @@ def _both(overrides):
             "misalignment.draw_tilt_deg=null",
             "misalignment.draw_peg_offset_mm=null",
         ],
+        # a contact margin: pairs make contacts 10 um before they touch
+        ["run.seed=1", "cell.contact.margin_mm=0.01"],
     ],
-    ids=["linear", "screw", "chamfer", "top_face"],
+    ids=["linear", "screw", "chamfer", "top_face", "margin"],
 )
 def test_pruned_runs_are_bit_identical_to_full_ones(overrides):
     pruned, full = _both(overrides)

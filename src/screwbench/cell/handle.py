@@ -121,6 +121,7 @@ class Cell:
             PartnerBounds.of(m, m.pair_geom2[pairs], self.T_world_hole),
             self.peg_tip_site,
             self.T_world_hole,
+            m.pair_margin[pairs],
         )
 
     def stage_contacts(self, data: mujoco.MjData, horizon_s: float | None = None) -> None:

@@ -23,7 +23,8 @@ separation `along` away. tests/cell/test_reach.py compares the bound with `mj_ge
 random poses, in a square and a tilted bore, and finds it equal on the facet the peg faces.
 
 The selection (`PairReach.select`, every `stages.RESELECT_PERIODS` periods or sooner): a pair
-acts when its bound is below tau, `TAU_FLOOR_M` plus `MOTION_SAFETY` times how far the core
+acts when its bound less its contact margin (MuJoCo makes contacts from the margin on) is below
+tau, `TAU_FLOOR_M` plus `MOTION_SAFETY` times how far the core
 would move within the period at its present velocity (across the bore, or along it for a part
 outside its band). The smallest bounds left out are the budgets. The guard (`Stepper`): the
 period is stepped in chunks of `stepping.REACH_CHECK_S`; after each, `moved` bounds how much
@@ -183,6 +184,7 @@ class PairReach:
         bounds: the partners' half-spaces, one row per pair.
         tip_site: the peg's tip site (its z axis points into the hole).
         T_world_hole: the bore's frame.
+        margin_m: per pair, MuJoCo's contact margin (a pair makes contacts from there on).
     """
 
     def __init__(
@@ -192,8 +194,10 @@ class PairReach:
         bounds: PartnerBounds,
         tip_site: int,
         T_world_hole: np.ndarray,
+        margin_m: np.ndarray,
     ) -> None:
         self.model, self.bounds, self.tip_site = model, bounds, tip_site
+        self.margin_m = np.asarray(margin_m, dtype=float)
         self.origin, self.axis = T_world_hole[:3, 3].copy(), T_world_hole[:3, 2].copy()
         self._radius = np.array([c.radius_m for c in cores])
         self._lo, self._hi = np.array([c.lo_m for c in cores]), np.array([c.hi_m for c in cores])
@@ -220,10 +224,11 @@ class PairReach:
 
     def gaps(self, tip_m: np.ndarray, axis: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
         """Per pair, lower bounds on its distance for the peg's tip at `tip_m` with its axis
-        `axis` (world, into the hole): over the peg's parts within the partner's band (across
-        the bore; -inf for a pair the bound does not cover) and over those outside it (their
-        axial separation), each inf where no part is; and the farthest axial distance from the
-        tip of a core point within a band. The distance is at least the smaller of the two."""
+        `axis` (world, into the hole; MuJoCo's margin not subtracted): over the peg's parts
+        within the partner's band (across the bore; -inf for a pair the bound does not cover)
+        and over those outside it (their axial separation), each inf where no part is; and the
+        farthest axial distance from the tip of a core point within a band. The distance is at
+        least the smaller of the two."""
         b, r = self.bounds, self._radius
         z0, dz = float((tip_m - self.origin) @ self.axis), float(axis @ self.axis)
         n = len(b.support_m)
@@ -270,6 +275,8 @@ class PairReach:
         smallest bounds of the candidates left out."""
         tip, axis = data.site_xpos[self.tip_site], data.site_xmat[self.tip_site][2::3]
         across, axial, span = self.gaps(tip, axis)
+        # A pair makes contacts from its margin on: its distance to a contact is that much less.
+        across, axial = across - self.margin_m, axial - self.margin_m
         self._pose0 = (*tip.tolist(), *axis.tolist())
         self._lever_across = span + self._radius_max
         self._sin_tilt = math.sqrt(max(0.0, 1.0 - float(axis @ self.axis) ** 2))
