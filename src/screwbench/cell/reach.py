@@ -46,7 +46,7 @@ import mujoco
 import numpy as np
 
 TAU_FLOOR_M = 2e-6  # pairs nearer than this act whatever the peg's speed (penetrations are ~1 um)
-MOTION_SAFETY = 2.0  # tau grows by this many times the last period's lateral motion
+MOTION_SAFETY = 2.0  # tau: this many times how far the present velocity moves the peg in a period
 _BOX, _CAPSULE, _CYLINDER, _MESH, _SPHERE = (
     int(mujoco.mjtGeom.mjGEOM_BOX),
     int(mujoco.mjtGeom.mjGEOM_CAPSULE),
