@@ -14,6 +14,7 @@ import pytest
 from conftest import SCENARIOS, cached_cell
 from screwbench import load_scenario, run_scenario
 from screwbench.cell import reach
+from screwbench.cell.frames import rotation
 from screwbench.cell.probe import _translation, place_tool
 
 TABLE5 = SCENARIOS / "table5.yaml"
@@ -38,10 +39,7 @@ def _tilted_cell():
 def _place(cell, data, x, y, depth, tilt_rad, azimuth_rad):
     T = cell.T_world_hole @ _translation(x, y, depth)
     axis = np.array([math.cos(azimuth_rad), math.sin(azimuth_rad), 0.0])
-    q, R = np.zeros(4), np.zeros(9)
-    mujoco.mju_axisAngle2Quat(q, axis, tilt_rad)
-    mujoco.mju_quat2Mat(R, q)
-    T[:3, :3] = T[:3, :3] @ R.reshape(3, 3)
+    T[:3, :3] = T[:3, :3] @ rotation(axis, tilt_rad)
     place_tool(cell, data, T)
 
 

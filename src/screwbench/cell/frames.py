@@ -13,8 +13,13 @@ def rotation(axis: np.ndarray, angle: float) -> np.ndarray:
     """3x3 rotation of `angle` about unit `axis`."""
     quat = np.zeros(4)
     mujoco.mju_axisAngle2Quat(quat, np.asarray(axis, float), angle)
+    return quat_matrix(quat)
+
+
+def quat_matrix(quat: np.ndarray) -> np.ndarray:
+    """3x3 rotation of the unit quaternion `quat` (w, x, y, z: MuJoCo's order)."""
     R = np.zeros(9)
-    mujoco.mju_quat2Mat(R, quat)
+    mujoco.mju_quat2Mat(R, np.asarray(quat, float))
     return R.reshape(3, 3)
 
 

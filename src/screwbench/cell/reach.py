@@ -45,6 +45,8 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
+from screwbench.cell.frames import quat_matrix
+
 TAU_FLOOR_M = 2e-6  # pairs nearer than this act whatever the peg's speed (penetrations are ~1 um)
 MOTION_SAFETY = 2.0  # tau: this many times how far the present velocity moves the peg in a period
 _BOX, _CAPSULE, _CYLINDER, _MESH, _SPHERE = (
@@ -75,7 +77,7 @@ class PegCore:
         """The core of the peg geoms `geoms` (one body: capsules, cylinders, convex meshes),
         in the frame of `tip_site` on that body."""
         body = model.site_bodyid[tip_site]
-        R_site = _mat(model.site_quat[tip_site])
+        R_site = quat_matrix(model.site_quat[tip_site])
         p_site = model.site_pos[tip_site]
         lo, hi, radius = np.inf, -np.inf, 0.0
         ball_at: list[float] = []
@@ -83,7 +85,7 @@ class PegCore:
         for g in geoms:
             if model.geom_bodyid[g] != body:
                 raise ValueError(f"geom {g} is not on the tip site's body")
-            R_g, p_g = _mat(model.geom_quat[g]), model.geom_pos[g]
+            R_g, p_g = quat_matrix(model.geom_quat[g]), model.geom_pos[g]
             kind = int(model.geom_type[g])
             if kind in (_CAPSULE, _CYLINDER):
                 # A cylinder is the hull of its end discs (each spans r sin(angle to the axis)
@@ -155,12 +157,6 @@ class PartnerBounds:
             lo[j] = centre @ axis - half(axis)
             hi[j] = centre @ axis + half(axis)
         return cls(normal=normal, support_m=support, band_lo_m=lo, band_hi_m=hi)
-
-
-def _mat(quat: np.ndarray) -> np.ndarray:
-    R = np.zeros(9)
-    mujoco.mju_quat2Mat(R, quat)
-    return R.reshape(3, 3)
 
 
 def _half_extent(model: mujoco.MjModel, g: int, R: np.ndarray):
