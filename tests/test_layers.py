@@ -19,6 +19,7 @@ LAYERS = [
     ["screwbench.cell"],
     ["screwbench.control"],
     ["screwbench.scenario.sections", "screwbench.scenario.conversion", "screwbench.scenario.draws",
+     "screwbench.scenario.calibrated",
      "screwbench.scenario.model", "screwbench.scenario.planning", "screwbench.scenario.yaml_io"],
     ["screwbench.provenance"],
     ["screwbench.sim"],

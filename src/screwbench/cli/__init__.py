@@ -15,7 +15,7 @@ import signal
 import sys
 import warnings
 
-from screwbench.cli import run, signals, studies, sweep, tools
+from screwbench.cli import calibrate, run, signals, studies, sweep, tools
 from screwbench.cli.parser import Parser
 from screwbench.errors import EXIT_INTERRUPTED, STOP_SIGNALS, ScrewbenchError
 from screwbench.version import __version__
@@ -25,7 +25,14 @@ def build_parser() -> argparse.ArgumentParser:
     parser = Parser(prog="screwbench", description=__doc__.splitlines()[0])
     parser.add_argument("--version", action="version", version=f"screwbench {__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
-    for add in (tools.add_cell, run.add, sweep.add, tools.add_plan_and_diagram, studies.add):
+    for add in (
+        tools.add_cell,
+        run.add,
+        sweep.add,
+        tools.add_plan_and_diagram,
+        studies.add,
+        calibrate.add,
+    ):
         add(sub)
     return parser
 

@@ -25,6 +25,7 @@ from screwbench.errors import (
     ScrewConstraintWarning,
     ShadowedScenarioWarning,
 )
+from screwbench.scenario.calibrated import apply_calibrated
 from screwbench.scenario.conversion import from_tree, shown
 from screwbench.scenario.model import Scenario
 from screwbench.scenario.planning import apply_plan
@@ -60,7 +61,7 @@ def scenario_from_dict(tree: dict[str, Any]) -> Scenario:
 
     if not isinstance(tree, dict):
         raise ConfigError("<root>", "must be a mapping of sections")
-    tree = dict(tree)
+    tree, drawn = apply_calibrated(dict(tree))
     name = tree.get("experiment", DEFAULT_EXPERIMENT)
     if not isinstance(name, str):
         raise ConfigError("experiment", f"must be a string, got {shown(name)}")
@@ -81,8 +82,8 @@ def scenario_from_dict(tree: dict[str, Any]) -> Scenario:
         f"misalignment: {set_key} is set, so the {draw_key} range is not drawn"
         for set_key, draw_key in scenario.misalignment.overridden_draws()
     ]
-    if replaced:
-        scenario = dataclasses.replace(scenario, notes=(*scenario.notes, *replaced))
+    if replaced or drawn:
+        scenario = dataclasses.replace(scenario, notes=(*scenario.notes, *replaced, *drawn))
     return scenario
 
 

@@ -1,0 +1,17 @@
+"""Calibrating a scenario to a real cell's measured F/T logs: the log format (`logs`), the
+fitted keys (`keys`), the comparison and the intervals (`residual`), the fit (`fit`), what it
+writes (`outputs`) and logs synthesised from hidden parameters (`synthetic`).
+docs/calibration.md is the user's guide."""
+
+from screwbench.studies.calibration.fit import Calibration, calibrate
+from screwbench.studies.calibration.logs import MeasuredLog, MeasuredLogError, read_log
+from screwbench.studies.calibration.synthetic import synthesize_log
+
+__all__ = [
+    "Calibration",
+    "MeasuredLog",
+    "MeasuredLogError",
+    "calibrate",
+    "read_log",
+    "synthesize_log",
+]

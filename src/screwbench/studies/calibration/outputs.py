@@ -1,0 +1,176 @@
+"""What a calibration writes into its folder: `calibrated.yaml` (the scenario with the fitted
+values, each with its 95 % interval, and the `calibrated:` section that draws them per run),
+`calibration.json` (every number) and `calibration.html` (measured and fitted curves per log
+and channel)."""
+
+from __future__ import annotations
+
+import base64
+import html
+import io
+import json
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from screwbench.scenario.yaml_io import load_yaml
+from screwbench.studies.calibration.fit import MEAN_CELL, Calibration
+from screwbench.studies.calibration.keys import overrides
+from screwbench.studies.calibration.residual import CHANNELS
+from screwbench.version import __version__
+
+FILES = ("calibrated.yaml", "calibration.json", "calibration.html")
+
+
+def to_json(cal: Calibration) -> dict[str, Any]:
+    """calibration.json's content."""
+    keys = []
+    for i, k in enumerate(cal.keys):
+        lo, hi = cal.interval(i)
+        keys.append(
+            {
+                "key": k.name,
+                "value": float(cal.values[i]),
+                "interval95": [float(lo), float(hi)],
+                "half_width95": _finite(cal.half_width[i]),
+                "initial": k.initial,
+                "bounds": [k.lo, k.hi],
+                "determined": cal.determined[i],
+                **({} if cal.determined[i] else {"note": "not determined by these logs"}),
+            }
+        )
+    return {
+        "scenario": str(cal.scenario_path),
+        "logs": [
+            {"file": str(log.path), "label": log.label, "controller": log.controller}
+            for log in cal.logs
+        ],
+        "keys": keys,
+        "residual_rms": cal.residual_rms,
+        "correlation": [[_finite(v) for v in row] for row in cal.correlation],
+        "covariance": [[_finite(v) for v in row] for row in cal.covariance],
+        "window_mm": list(cal.window_mm) if cal.window_mm else None,
+        "bin_mm": cal.bin_mm,
+        "evaluations": cal.evaluations,
+        "iterations": cal.iterations,
+        "wall_time_s": round(cal.wall_time_s, 1),
+        "optimizer": f"scipy.optimize.least_squares (trf): {cal.message}",
+        "screwbench_version": __version__,
+    }
+
+
+def calibrated_tree(cal: Calibration) -> dict[str, Any]:
+    """The scenario file's data with the fitted values set, the draws off (`MEAN_CELL`'s
+    misalignment lines: the logs are one clamping) and the `calibrated:` section."""
+    from screwbench.scenario.loading import apply_override
+
+    tree = load_yaml(Path(cal.scenario_path).read_text()) or {}
+    tree_now = _resolved(cal)
+    sets = [s for s in MEAN_CELL if s.startswith("misalignment.")] + list(cal.fixed)
+    for assignment in sets + overrides(cal.keys, list(cal.values), tree_now):
+        apply_override(tree, assignment)
+    determined = [i for i, d in enumerate(cal.determined) if d]
+    tree["calibrated"] = {
+        "keys": [cal.keys[i].name for i in determined],
+        "value": [float(cal.values[i]) for i in determined],
+        "covariance": [[float(cal.covariance[i, j]) for j in determined] for i in determined],
+        "draw": True,
+    }
+    return tree
+
+
+def _resolved(cal: Calibration) -> dict[str, Any]:
+    from screwbench.scenario import load_scenario
+
+    return load_scenario(cal.scenario_path, [*MEAN_CELL, *cal.fixed]).to_dict()
+
+
+def calibrated_yaml(cal: Calibration) -> str:
+    """calibrated.yaml's text: a comment per fitted key, then the scenario."""
+    lines = [
+        f"# Calibrated by screwbench {__version__} from {len(cal.logs)} log(s): "
+        + ", ".join(str(log.path) for log in cal.logs),
+        "# Fitted (95 % interval; the `calibrated:` section below draws the determined keys",
+        "# per run.seed from their fitted distribution, so repeats carry the fit's uncertainty):",
+    ]
+    for i, k in enumerate(cal.keys):
+        lo, hi = cal.interval(i)
+        note = "" if cal.determined[i] else "  NOT DETERMINED by these logs (kept, not drawn)"
+        lines.append(f"#   {k.name}: {cal.values[i]:.6g} [{lo:.6g}, {hi:.6g}]{note}")
+    body = yaml.safe_dump(calibrated_tree(cal), sort_keys=False, default_flow_style=None)
+    return "\n".join(lines) + "\n" + body
+
+
+def write_calibration(cal: Calibration, out: Path) -> list[Path]:
+    """Write `FILES` into `out`; returns their paths."""
+    out.mkdir(parents=True, exist_ok=True)
+    paths = [out / name for name in FILES]
+    paths[0].write_text(calibrated_yaml(cal))
+    paths[1].write_text(json.dumps(to_json(cal), indent=2) + "\n")
+    paths[2].write_text(calibration_html(cal))
+    return paths
+
+
+def calibration_html(cal: Calibration) -> str:
+    """A page: the fitted keys' table, then per log the six channels' measured, initial and
+    fitted bin means against depth."""
+    rows = []
+    for i, k in enumerate(cal.keys):
+        lo, hi = cal.interval(i)
+        flag = "" if cal.determined[i] else "<b>not determined by these logs</b>"
+        rows.append(
+            f"<tr><td><code>{html.escape(k.name)}</code></td><td>{cal.values[i]:.5g}</td>"
+            f"<td>{lo:.5g} – {hi:.5g}</td><td>{k.initial:.5g}</td><td>{k.lo:g} – {k.hi:g}</td>"
+            f"<td>{flag}</td></tr>"
+        )
+    rms = ", ".join(f"{c} {v:.3g}" for c, v in cal.residual_rms.items())
+    figures = "".join(
+        f"<h2>{html.escape(log.label)} <small>({html.escape(_strategy(log.controller))})</small>"
+        f"</h2><img alt='{html.escape(log.label)}' src='data:image/png;base64,{_figure(cal, j)}'>"
+        for j, log in enumerate(cal.logs)
+    )
+    return (
+        "<!doctype html><html><head><meta charset='utf-8'><title>screwbench calibration</title>"
+        "<style>body{font-family:sans-serif;max-width:1100px;margin:auto}"
+        "td,th{padding:2px 8px;text-align:left}img{width:100%}</style></head><body>"
+        f"<h1>Calibration of {html.escape(str(cal.scenario_path))}</h1>"
+        f"<p>{len(cal.logs)} logs, {cal.evaluations} simulated runs, {cal.iterations} "
+        f"iterations, {cal.wall_time_s:.0f} s. Residual RMS of the bin means: {rms}.</p>"
+        "<table><tr><th>key</th><th>fitted</th><th>95 % interval</th><th>initial</th>"
+        f"<th>bounds</th><th></th></tr>{''.join(rows)}</table>{figures}</body></html>"
+    )
+
+
+def _strategy(controller: dict[str, Any]) -> str:
+    return ", ".join(f"{k} {v}" for k, v in controller.items())
+
+
+def _figure(cal: Calibration, j: int) -> str:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    edges = cal.edges[j]
+    centres = 0.5 * (edges[1:] + edges[:-1])
+    fig, axes = plt.subplots(2, 3, figsize=(11, 5.5), sharex=True)
+    for c, ax in enumerate(axes.ravel()):
+        ax.plot(centres, cal.measured[j][:, c], "k.-", label="measured")
+        ax.plot(centres, cal.initial_fit[j][:, c], ":", color="0.5", label="initial")
+        ax.plot(centres, cal.fitted[j][:, c], "-", color="tab:red", label="fitted")
+        ax.set_title(CHANNELS[c])
+        ax.grid(alpha=0.3)
+    for ax in axes[1]:
+        ax.set_xlabel("depth, mm")
+    axes[0, 0].legend(fontsize=8)
+    fig.tight_layout()
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format="png", dpi=80)
+    plt.close(fig)
+    return base64.b64encode(buffer.getvalue()).decode()
+
+
+def _finite(value: float) -> float | None:
+    return float(value) if np.isfinite(value) else None

@@ -1,0 +1,200 @@
+"""The calibration (`screwbench calibrate`, `studies.calibration`): the intervals against a
+closed-form regression, the `calibrated:` draw against its distribution, bad input refused,
+and a fit that recovers a hidden friction from a log screwbench wrote."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+from tests.conftest import SCENARIOS, one_line_error, run_cli
+
+from screwbench.errors import ConfigError
+from screwbench.scenario import load_scenario
+from screwbench.scenario.calibrated import apply_calibrated
+from screwbench.studies.calibration import calibrate, synthesize_log
+from screwbench.studies.calibration.keys import DEFAULT_FIT, overrides, parse_fit
+from screwbench.studies.calibration.outputs import write_calibration
+from screwbench.studies.calibration.residual import bin_edges, depth_bins, intervals
+
+TABLE5 = SCENARIOS / "table5.yaml"
+
+
+def test_default_keys_start_at_the_scenario_and_vectors_are_written_whole():
+    tree = load_scenario(TABLE5, ["sensor.bias_n=[0.1, 0.2, 0.3]"]).to_dict()
+    keys = parse_fit(None, tree)
+    assert [k.name for k in keys] == [k for k, _, _ in DEFAULT_FIT]
+    assert keys[0].initial == 0.15 and keys[-1].initial == 0.3
+    sets = overrides(keys[-2:], [1.5, -2.0], tree)
+    assert sets == ["sensor.bias_n=[0.1, 1.5, -2.0]"]
+    assert load_scenario(TABLE5, sets).sensor.bias_n == (0.1, 1.5, -2.0)
+
+
+@pytest.mark.parametrize(
+    ("spec", "problem"),
+    [
+        ("cell.nothing=0:1", "not a key"),
+        ("cell.friction=0.3:0.1", "LO < HI"),
+        ("cell.friction=a:b", "LO:HI"),
+        ("sensor.bias_n", "is a vector"),
+        ("sensor.bias_n[5]=0:1", "no component"),
+        ("cell.peg_diameter_mm", "no default bounds"),
+        ("robot=0:1", "expected KEY"),
+    ],
+)
+def test_bad_fit_specs_name_the_problem(spec, problem):
+    with pytest.raises(ConfigError, match=problem):
+        parse_fit([spec], load_scenario(TABLE5).to_dict())
+
+
+def test_depth_bins_are_the_means_of_the_samples_inside():
+    depth = np.array([0.1, 0.4, 0.6, 0.55, 0.9, 1.2])  # 0.55: backed off, still at 0.6
+    wrench = np.arange(36.0).reshape(6, 6)
+    means, counts = depth_bins(depth, wrench, bin_edges((0.0, 1.0), 0.5))
+    assert counts.tolist() == [2, 3]
+    np.testing.assert_allclose(means[0], wrench[:2].mean(axis=0))
+    np.testing.assert_allclose(means[1], wrench[2:5].mean(axis=0))
+
+
+def test_intervals_cover_a_linear_model_at_their_rate_with_correlated_noise():
+    """y = X b + e with AR(1) noise (rho 0.6) along each of 4 sequences of 60: the nominal 95 %
+    intervals cover the true b in at least 85 % of 400 draws (measured 88 %: Newey-West's
+    small-sample bias, docs/calibration.md), where H^-1 s^2 alone covers 64-67 %."""
+    rng = np.random.default_rng(7)
+    n, truth, hits = 60, np.array([1.0, -0.5]), np.zeros(2)
+    x = np.linspace(0, 1, n)
+    design = np.concatenate([np.stack([np.ones(n), x], axis=1)] * 4)
+    sequences = [np.arange(i * n, (i + 1) * n) for i in range(4)]
+    for _ in range(400):
+        noise = np.zeros(4 * n)
+        for seq in sequences:
+            e = rng.normal(size=n)
+            for t in range(1, n):
+                e[t] += 0.6 * e[t - 1]
+            noise[seq] = e
+        y = design @ truth + noise
+        fitted = np.linalg.lstsq(design, y, rcond=None)[0]
+        found = intervals(design, y - design @ fitted, sequences)
+        hits += np.abs(fitted - truth) <= found.half_width
+    assert np.all((hits / 400 >= 0.85) & (hits / 400 <= 0.99)), hits / 400
+
+
+def test_a_parameter_the_residuals_do_not_see_has_no_interval():
+    design = np.stack([np.linspace(0, 1, 50), np.zeros(50)], axis=1)
+    found = intervals(design, np.random.default_rng(0).normal(size=50), [np.arange(50)])
+    assert np.isfinite(found.half_width[0]) and np.isinf(found.half_width[1])
+
+
+SECTION = {
+    "keys": ["cell.friction", "sensor.bias_n[2]"],
+    "value": [0.2, 1.0],
+    "covariance": [[1e-4, 1.2e-3], [1.2e-3, 4e-2]],  # correlation 0.6
+    "bounds": [[0.02, 0.8], [-3.0, 3.0]],
+    "draw": True,
+}
+
+
+def test_the_calibrated_section_draws_from_its_distribution():
+    draws = []
+    for seed in range(400):
+        tree, notes = apply_calibrated(
+            {"run": {"seed": seed}, "sensor": {"bias_n": [0, 0, 0]}, "calibrated": SECTION}
+        )
+        draws.append([tree["cell"]["friction"], tree["sensor"]["bias_n"][2]])
+        assert notes and "calibrated: drew" in notes[0]
+    draws = np.array(draws)
+    np.testing.assert_allclose(draws.mean(axis=0), SECTION["value"], atol=0.03)
+    cov = np.cov(draws.T)  # (clipping at the bounds is far: 6 sd and more)
+    np.testing.assert_allclose(cov, SECTION["covariance"], rtol=0.2, atol=1e-5)
+    again, _ = apply_calibrated(
+        {"run": {"seed": 3}, "calibrated": SECTION, "sensor": {"bias_n": [0, 0, 0]}}
+    )
+    assert again["cell"]["friction"] == draws[3, 0]  # the seed decides the draw
+
+
+def test_a_scenario_with_the_section_loads_and_draw_false_keeps_the_values():
+    drawn = load_scenario(
+        TABLE5, {"calibrated": SECTION, "run.seed": 2, "sensor.bias_n": [0, 0, 0]}
+    )
+    assert drawn.cell.friction != 0.15 and any("calibrated: drew" in n for n in drawn.notes)
+    kept = load_scenario(
+        TABLE5, {"calibrated": {**SECTION, "draw": False}, "sensor.bias_n": [0, 0, 0]}
+    )
+    assert kept.cell.friction == 0.15
+
+
+@pytest.mark.parametrize(
+    ("section", "where"),
+    [
+        ({**SECTION, "value": [0.2]}, "calibrated.value"),
+        ({**SECTION, "covariance": [[1.0, 2.0], [2.0, 1.0]]}, "calibrated.covariance"),
+        ({**SECTION, "colour": 1}, "calibrated.colour"),
+        ({**SECTION, "draw": "yes"}, "calibrated.draw"),
+        ({**SECTION, "keys": ["friction!"]}, "calibrated.keys"),
+    ],
+)
+def test_a_bad_calibrated_section_names_its_field(section, where):
+    with pytest.raises(ConfigError, match=where.replace(".", r"\.")):
+        apply_calibrated({"calibrated": section})
+
+
+def test_bad_calibrate_input_exits_2_and_writes_nothing(tmp_path):
+    log = tmp_path / "log.csv"
+    log.write_text("# controller:\n#   strategy: linear\ntime_s,depth_mm\n")
+    out = tmp_path / "cal"
+    for args, says in [
+        (["--measured", str(tmp_path / "none.csv")], "none.csv"),
+        (["--measured", str(log)], "log.csv"),
+        (["--measured", str(log), "--window", "3:1"], "--window"),
+        (["--measured", str(log), "--bin-mm", "0"], "--bin-mm"),
+    ]:
+        err = one_line_error(
+            run_cli("calibrate", str(TABLE5), *args, "--out", str(out), cwd=tmp_path)
+        )
+        assert says in err
+        assert not out.exists()
+
+
+def _log(tmp_path: Path, hidden: list[str], seed: int) -> Path:
+    return synthesize_log(TABLE5, tmp_path / f"log{seed}.csv", hidden, seed=seed)
+
+
+SHORT = [
+    "run.depth_mm=9",
+    "run.window_mm=[1, 9]",
+    "misalignment.draw_tilt_deg=null",
+    "misalignment.draw_offset_mm=null",
+    "misalignment.draw_peg_offset_mm=null",
+    "misalignment.hole_tilt_deg=0.6",
+    "misalignment.hole_tilt_azimuth_deg=30",
+]
+
+
+def test_a_hidden_friction_is_recovered_from_a_synthesised_log(tmp_path):
+    """A linear log written at mu 0.2 with the sensor's noise, zero and drift; the fit, started
+    at the scenario's 0.15, finds it within 2 % and its interval covers it; the written
+    calibrated.yaml loads and draws the friction per seed."""
+    log = _log(tmp_path, [*SHORT, "cell.friction=0.2", "controller.strategy=linear"], seed=5)
+    hole = [s for s in SHORT if s.startswith("misalignment.hole")]
+    cal = calibrate(
+        TABLE5,
+        [log],
+        fit=["cell.friction"],
+        out=tmp_path / "cal",
+        workers=2,
+        fixed=hole,
+    )
+    lo, hi = cal.interval(0)
+    assert abs(cal.values[0] - 0.2) < 0.004 and lo <= 0.2 <= hi, (cal.values, lo, hi)
+    files = write_calibration(cal, tmp_path / "cal")
+    content = json.loads(files[1].read_text())
+    assert content["keys"][0]["key"] == "cell.friction" and content["keys"][0]["determined"]
+    drawn = load_scenario(files[0], ["run.seed=1"])
+    assert (
+        drawn.cell.friction == pytest.approx(0.2, abs=0.02) and drawn.cell.friction != cal.values[0]
+    )
+    assert load_scenario(files[0], ["calibrated.draw=false"]).cell.friction == pytest.approx(
+        cal.values[0]
+    )
