@@ -172,29 +172,65 @@ SHORT = [
 ]
 
 
-def test_a_hidden_friction_is_recovered_from_a_synthesised_log(tmp_path):
-    """A linear log written at mu 0.2 with the sensor's noise, zero and drift; the fit, started
-    at the scenario's 0.15, finds it within 2 % and its interval covers it; the written
-    calibrated.yaml loads and draws the friction per seed."""
+def test_a_hidden_friction_is_recovered_and_the_anisotropy_flagged_from_a_linear_log(tmp_path):
+    """A linear log written at mu 0.2 with the sensor's noise, zero and drift; the fit of mu and
+    the anisotropy, started at the scenario's 0.15 and 0.96, finds mu within 2 % with an
+    interval covering it, and flags the anisotropy: a linear insertion's wrench does not move
+    with it. The written calibrated.yaml loads, draws mu per seed and leaves the flagged key out
+    of its draw."""
     log = _log(tmp_path, [*SHORT, "cell.friction=0.2", "controller.strategy=linear"], seed=5)
     hole = [s for s in SHORT if s.startswith("misalignment.hole")]
     cal = calibrate(
         TABLE5,
         [log],
-        fit=["cell.friction"],
+        fit=["cell.friction", "cell.friction_anisotropy"],
         out=tmp_path / "cal",
         workers=2,
         fixed=hole,
     )
     lo, hi = cal.interval(0)
     assert abs(cal.values[0] - 0.2) < 0.004 and lo <= 0.2 <= hi, (cal.values, lo, hi)
+    assert cal.determined == [True, False]
     files = write_calibration(cal, tmp_path / "cal")
     content = json.loads(files[1].read_text())
-    assert content["keys"][0]["key"] == "cell.friction" and content["keys"][0]["determined"]
+    assert [k["determined"] for k in content["keys"]] == [True, False]
+    assert content["keys"][1]["note"] == "not determined by these logs"
     drawn = load_scenario(files[0], ["run.seed=1"])
-    assert (
-        drawn.cell.friction == pytest.approx(0.2, abs=0.02) and drawn.cell.friction != cal.values[0]
+    assert drawn.cell.friction == pytest.approx(0.2, abs=0.02)
+    assert drawn.cell.friction != pytest.approx(cal.values[0], abs=1e-12)
+    assert drawn.cell.friction_anisotropy == pytest.approx(cal.values[1])  # kept, not drawn
+    point = load_scenario(files[0], ["calibrated.draw=false"])
+    assert point.cell.friction == pytest.approx(cal.values[0])
+    assert "NOT DETERMINED" in files[0].read_text() and "calibration" in files[2].read_text()
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(
+    strict=True,
+    reason="issue 23 open: the intervals miss the hidden value in 7 of 12 cases and the azimuth "
+    "is within 0.5 deg, not 0.03 (docs/calibration.md, Validation)",
+)
+def test_hidden_sets_are_recovered_and_a_held_out_setting_predicted(tmp_path):
+    """Issue 23's validation (scripts/bench_calibrate.py prints the same): for three hidden
+    sets (friction, tilt, azimuth, a z force bias), logs of linear and screw r/h 1 insertion
+    written with the sensor's noise, per-log zero and drift: every determined key's interval
+    covers its hidden value, friction within 5 % and angles within 0.03 deg; a held-out screw
+    r/h 2 log's mean F_z lies within 2 sd of the calibrated scenario's r/h 2 runs."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location(
+        "bench_calibrate", Path(__file__).resolve().parents[2] / "scripts" / "bench_calibrate.py"
     )
-    assert load_scenario(files[0], ["calibrated.draw=false"]).cell.friction == pytest.approx(
-        cal.values[0]
-    )
+    assert spec is not None and spec.loader is not None
+    bench = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(bench)
+    for s, values in enumerate(bench.SETS):
+        result = bench.validate(values, s, tmp_path / f"set{s}", depth_mm=16.0, repeats=8)
+        for key, truth, fitted, (lo, hi), determined in result["keys"]:
+            if determined:
+                assert lo <= truth <= hi, (s, key, truth, fitted, lo, hi)
+            if key.endswith("_deg"):
+                assert abs(fitted - truth) <= 0.03, (s, key, truth, fitted)
+            elif key == "cell.friction":
+                assert abs(fitted - truth) <= 0.05 * truth, (s, key, truth, fitted)
+        assert result["held_out_inside"], (s, result["held_out"])

@@ -217,9 +217,9 @@ BAD_TABLES = [
     ("late", LOG_COLUMNS, late(table(), 25),
      "line 31, column time_s: time 0.3 s is not after the previous row's 0.3 s: time_s must "
      "increase strictly"),
-    ("back", LOG_COLUMNS, fallen(table(), 20, 0.08),
-     "line 26, column depth_mm: depth 0.82 mm is 0.08 mm below its maximum so far (0.9 mm): "
-     "it may fall back at most 0.05 mm"),
+    ("back", LOG_COLUMNS, fallen(table(), 20, 0.6),
+     "line 26, column depth_mm: depth 0.3 mm is 0.6 mm below its maximum so far (0.9 mm): "
+     "it may fall back at most 0.5 mm"),
     ("mN", LOG_COLUMNS, planted(12, "fz_n", -11120.0),
      "line 18, column fz_n: -11120 looks like mN or another unit: forces must be in N (the "
      "sensor range is ~165 N)"),
@@ -260,7 +260,7 @@ def test_a_bad_parquet_table_is_refused_naming_where(tmp_path, name, columns, va
 
 
 def test_a_log_at_the_limits_is_accepted(tmp_path):
-    values = fallen(table(), 20, 0.05)  # falls back just the 0.05 mm allowed
+    values = fallen(table(), 20, 0.5)  # falls back just the 0.5 mm allowed
     values[3, 2], values[4, 5] = 999.0, -99.0  # forces below 1000 N, moments below 100 N m
     log = read_log(write_csv(tmp_path / "log.csv", values[:20]))
     assert len(log.time_s) == 20

@@ -13,9 +13,11 @@ finished evaluations, and a result is never reused when its inputs or versions c
 1.26x per rejected trial, each trial a simulation of every log.
 
 The fit's cell is the scenario with every draw off (a log is one clamping of one fixture: the
-drawn ranges describe many) and the sensor's mean (no noise, no per-run bias or drift, no
-quantisation): what the logs determine is then a fixed value, and a finite difference is not
-the difference of two noise draws.
+drawn ranges describe many) and its sensor without the per-run zero and drift (the fitted bias
+takes the zero's place); its noise and quantisation stay, from one seed, so a finite
+difference is not the difference of two noise draws. What the fit can not repeat (the zero
+and drift of each log, where stick-slip falls) is measured by runs of other seeds with the
+scenario's sensor (`_scatter`): it weights the residuals and widens the intervals.
 """
 
 from __future__ import annotations
@@ -46,13 +48,18 @@ from screwbench.studies.calibration.residual import (
 )
 from screwbench.studies.jobs.job import Job
 
-# The fit's cell (module docstring): every draw off, the sensor's mean.
-MEAN_CELL = (
+# The logs' fixture: one clamping, no draw (module docstring).
+FIXTURE_ONCE = (
     "misalignment.draw_tilt_deg=null",
     "misalignment.draw_offset_mm=null",
     "misalignment.draw_peg_offset_mm=null",
     "misalignment.random_tilt_deg=0",
     "misalignment.random_offset_mm=0",
+)
+# The fit's cell: that fixture, and the sensor without its per-run zero and drift (the fitted
+# bias takes the zero's place; the scatter's runs keep them, `_Evaluator.jobs`).
+MEAN_CELL = (
+    *FIXTURE_ONCE,
     "sensor.bias_sd_n=0",
     "sensor.bias_sd_nm=0",
     "sensor.drift_sd_n_s=0",
@@ -126,44 +133,51 @@ class _Evaluator:
         out_dir: Path,
         workers: int | None,
         progress: Callable[[str], None] | None,
+        fixed: tuple[str, ...],
     ) -> None:
         self.scenario_path, self.logs, self.keys, self.edges = scenario_path, logs, keys, edges
         self.tree, self.out_dir, self.workers, self.progress = tree, out_dir, workers, progress
+        self.fixed = fixed
         self.cache: dict[tuple[Any, ...], list[np.ndarray]] = {}
         self.runs = 0
-        self.cell: tuple[str, ...] = MEAN_CELL
 
-    def jobs(self, values: np.ndarray, seed: int | None = None) -> list[Job]:
+    def jobs(self, values: np.ndarray, seed: int | None = None, zero: bool = False) -> list[Job]:
+        """The logs' runs at `values`: the fit's cell with the scenario's seed or `seed`; with
+        `zero`, the scenario's sensor, its zero and drift drawn from the seed."""
         jobs = []
-        seeded = () if seed is None else (f"run.seed={seed}",)
+        cell = (*(FIXTURE_ONCE if zero else MEAN_CELL), *self.fixed)
+        if seed is not None:
+            cell = (*cell, f"run.seed={seed}")
         for log, edges in zip(self.logs, self.edges, strict=True):
             depth = _run_depth(float(edges[-1]))
             sets = (
-                *self.cell,
+                *cell,
                 *log.overrides,
                 f"run.depth_mm={depth!r}",
                 f"run.window_mm=[{float(edges[0])!r}, {depth!r}]",
                 *overrides(self.keys, list(values), self.tree),
-                *seeded,
             )
             digest = hashlib.sha1("\n".join(sets).encode()).hexdigest()[:12]
             jobs.append(Job(name=f"{log.label}-{digest}", overrides=sets))
         return jobs
 
     def __call__(
-        self, points: Sequence[np.ndarray], seeds: Sequence[int | None] | None = None
+        self,
+        points: Sequence[np.ndarray],
+        seeds: Sequence[int | None] | None = None,
+        zero: bool = False,
     ) -> list[list[np.ndarray]]:
         """Each point's simulated bin means, per log (runs what is not cached, together);
-        `seeds`: a `run.seed` per point (None: the scenario's)."""
+        `seeds`: a `run.seed` per point (None: the scenario's); `zero`: see `jobs`."""
         from screwbench.studies.jobs.runner import run_jobs
 
         seeds = [None] * len(points) if seeds is None else list(seeds)
-        keys = [(*np.round(p, 12), s) for p, s in zip(points, seeds, strict=True)]
+        keys = [(*np.round(p, 12), s, zero) for p, s in zip(points, seeds, strict=True)]
         todo = {
             k: (p, s) for k, p, s in zip(keys, points, seeds, strict=True) if k not in self.cache
         }
         if todo:
-            jobs = {k: self.jobs(p, s) for k, (p, s) in todo.items()}
+            jobs = {k: self.jobs(p, s, zero) for k, (p, s) in todo.items()}
             flat = [j for js in jobs.values() for j in js]
             rows = run_jobs(
                 self.scenario_path,
@@ -270,9 +284,16 @@ def calibrate(
 
     claim_folder(Path(out), "calibration")
     evaluate = _Evaluator(
-        scenario_path, logs, keys, edges, tree, Path(out) / "evaluations", workers, progress
+        scenario_path,
+        logs,
+        keys,
+        edges,
+        tree,
+        Path(out) / "evaluations",
+        workers,
+        progress,
+        tuple(fixed),
     )
-    evaluate.cell = cell
     spans = np.array([k.span for k in keys])
 
     def values_of(z: np.ndarray) -> np.ndarray:
@@ -302,13 +323,12 @@ def calibrate(
         return np.stack(columns, axis=1)
 
     keys = _azimuth_start(keys, evaluate, measured_bins, progress)
-    evaluate.keys = keys
     noise = np.median([channel_noise(log.wrench) for log in logs], axis=0)
-    seeds = [None, *(base.run.seed + i for i in range(1, SCATTER_SEEDS))]
+    seeds = [base.run.seed + i for i in range(1, SCATTER_SEEDS + 1)]
     z = np.array([k.scaled(k.initial) for k in keys])
     weights: list[np.ndarray] = []
     message = ""
-    for _stage in range(WEIGHT_STAGES):  # the scatter where the fit starts, then where it ended
+    for xtol, most in STAGES:  # the scatter where the fit starts, then where the first ended
         scatter = _scatter(evaluate([values_of(z)] * SCATTER_SEEDS, seeds))
         weights[:] = [
             1.0 / np.sqrt(noise[None, :] ** 2 / c[:, None] + sd**2)
@@ -321,10 +341,10 @@ def calibrate(
             bounds=(np.zeros(len(keys)), np.ones(len(keys))),
             method="trf",
             x_scale=1.0,
-            xtol=1e-3,
+            xtol=xtol,
             ftol=1e-4,
             gtol=1e-8,
-            max_nfev=max_evaluations,
+            max_nfev=min(most, max_evaluations),
         )
         z, message = np.asarray(solution.x), str(solution.message)
     values = values_of(z)
@@ -336,7 +356,11 @@ def calibrate(
         idx = np.arange(m.size).reshape(m.shape)
         sequences += [start + idx[:, c] for c in range(6)]
         start += m.size
-    found = intervals(jacobian, r, sequences, _sensor_nuisance(logs, edges, weights, drawn))
+    # What each log's own sensor zero and drift add (runs with them drawn): the intervals'
+    # nuisance, not the weights (weighted by it, a linear log's bins lose 20x and a screw
+    # log's stick-slip decides the fit: measured, mu 0.175 and a 1.5 N bias for 0.18 and 0).
+    spread = _spread(evaluate([values] * SCATTER_SEEDS, seeds, zero=True), weights)
+    found = intervals(jacobian, r, sequences, spread)
     determined = [
         bool(np.isfinite(h) and 2 * h < UNDETERMINED_FRACTION * k.span)
         for k, h in zip(keys, found.half_width, strict=True)
@@ -385,42 +409,33 @@ def _start(key: FitKey, tree: dict[str, Any]) -> FitKey:
     return dataclasses.replace(key, initial=initial)
 
 
-def _sensor_nuisance(
-    logs: list[MeasuredLog],
-    edges: list[np.ndarray],
-    weights: list[np.ndarray],
-    tree: dict[str, Any],
-) -> np.ndarray:
-    """Residual columns of what each log's sensor adds that the fit does not estimate, one
-    standard deviation each (`residual.intervals`): per log and channel, the zero left after
-    the tare (`sensor.bias_sd_n`, `bias_sd_nm`) and the drift (`drift_sd_n_s`, `drift_sd_nm_s`,
-    times the time since the log began), the scenario's own sensor figures."""
-    sensor = tree.get("sensor") or {}
-    bias = [sensor.get("bias_sd_n", 0.0)] * 3 + [sensor.get("bias_sd_nm", 0.0)] * 3
-    drift = [sensor.get("drift_sd_n_s", 0.0)] * 3 + [sensor.get("drift_sd_nm_s", 0.0)] * 3
-    blocks = [w.size for w in weights]
-    columns, start = [], 0
-    for log, e, w, size in zip(logs, edges, weights, blocks, strict=True):
-        times = np.repeat(log.time_s[:, None] - log.time_s[0], 6, axis=1)
-        t_bin, _ = depth_bins(log.depth_mm, times, e)
-        for c in range(6):
-            for scale, shape in ((bias[c], np.ones(len(t_bin))), (drift[c], t_bin[:, c])):
-                if scale > 0:
-                    column = np.zeros(sum(blocks))
-                    block = np.zeros(w.shape)
-                    block[:, c] = scale * np.nan_to_num(shape) * w[:, c]
-                    column[start : start + size] = block.ravel()
-                    columns.append(column)
-        start += size
-    return np.stack(columns, axis=1) if columns else np.zeros((sum(blocks), 0))
-
-
 AZIMUTH = "misalignment.hole_tilt_azimuth_deg"
-# Runs of the start point with other seeds, whose spread is the model's own scatter per bin.
-SCATTER_SEEDS = 3
-# The weights are the scatter at the start, then again at the first fit's optimum (a start
-# short of contact has no scatter where the optimum is in contact): CHOSEN, two stages.
-WEIGHT_STAGES = 2
+# Runs of a point with other seeds, whose spread is the model's own scatter per bin (and, with
+# the sensor's zero and drift drawn, the intervals' nuisance): CHOSEN, 4.
+SCATTER_SEEDS = 4
+# (xtol, evaluations at most) of the two stages: a coarse fit with the scatter at the start,
+# then a fine one with the scatter where the first ended (a start short of contact has no
+# scatter where the optimum is in contact): CHOSEN.
+STAGES = ((1e-2, 10), (1e-3, 25))
+
+
+def _spread(runs: list[list[np.ndarray]], weights: list[np.ndarray]) -> np.ndarray:
+    """The scatter's runs as residual columns (`residual.intervals`' nuisance): each run's
+    weighted deviation from their mean over sqrt(runs - 1), so that the columns' outer product
+    estimates the covariance of a run's residual from what the fit does not estimate (a
+    sensor's zero and drift, where stick-slip falls)."""
+    columns = []
+    per_log = [np.stack(bins) for bins in zip(*runs, strict=True)]  # runs x bins x 6, per log
+    for k in range(len(runs)):
+        columns.append(
+            np.concatenate(
+                [
+                    ((sims[k] - sims.mean(axis=0)) * w).ravel()
+                    for sims, w in zip(per_log, weights, strict=True)
+                ]
+            )
+        )
+    return np.stack(columns, axis=1) / np.sqrt(max(len(runs) - 1, 1))
 
 
 def _scatter(runs: list[list[np.ndarray]]) -> list[np.ndarray]:
@@ -428,7 +443,9 @@ def _scatter(runs: list[list[np.ndarray]]) -> list[np.ndarray]:
     seed: a screw insertion's stick-slip events fall at other depths from seed to seed (a
     bin's F_z moves by up to 10 N at r/h 1), a linear one's by ~0.01 N. A residual is weighted
     by this scatter and the log's noise together: the fit does not chase what the model itself
-    can not repeat, and its cost is smooth enough to difference."""
+    can not repeat, and its cost is smooth enough to difference. (Measured on a linear log: the
+    sensor's drawn zero and drift move a bin in contact by up to 0.2 N through the loop, more
+    than the 0.03 N zero itself: a torque zero makes Eq. 41 tilt the peg.)"""
     per_log = zip(*runs, strict=True)
     return [np.std(np.stack(bins), axis=0, ddof=1) for bins in per_log]
 

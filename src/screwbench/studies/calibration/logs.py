@@ -39,9 +39,10 @@ TIME, DEPTH, FORCE, MOMENT = 0, 1, slice(2, 5), slice(5, 8)  # of the (n, 8) tab
 HEADER_KEYS = ("frame", "controller", "label", "notes")
 FRAMES = ("tool",)
 MIN_ROWS = 20
-# A real peg moves back a little (the arm's compliance, stick-slip): the depth may fall this
-# far below its running maximum; further is not one insertion.
-DEPTH_FALLBACK_MM = 0.05
+# A real peg moves back a little (the arm's compliance, stick-slip, a screw's reversals): the
+# depth may fall this far below its running maximum; further is not one insertion. CHOSEN: 0.05
+# mm refused screwbench's own r/h 2 log (a reversal backed the peg off 0.0502 mm at 11.6 mm).
+DEPTH_FALLBACK_MM = 0.5
 # Magnitudes no log in the right units has: the cell's F/T sensor reads ~165 N (and a few N m),
 # a depth spans at most the hole (60 mm deep in the paper), an insertion takes seconds.
 MAX_FORCE_N = 1000.0

@@ -144,7 +144,10 @@ def calibration_html(cal: Calibration) -> str:
 
 
 def _strategy(controller: dict[str, Any]) -> str:
-    return ", ".join(f"{k} {v}" for k, v in controller.items())
+    """The log's strategy in a few words: its name, and r/h for a twist."""
+    name = str(controller.get("strategy", "?"))
+    twist = controller.get("r_over_h")
+    return name if name == "linear" or twist is None else f"{name}, r/h {twist}"
 
 
 def _figure(cal: Calibration, j: int) -> str:

@@ -1,0 +1,166 @@
+"""Issue 23's validation and its goal, measured in one run (docs/calibration.md):
+
+1. For each hidden set (friction, hole tilt and azimuth, a z force bias), two logs synthesised
+   with the scenario's sensor (noise, a per-log zero and drift, quantisation): linear and screw
+   r/h 1. Fit the four keys; print each key's hidden value, fit, 95 % interval, whether the
+   interval covers it and the fit's error (relative; angles in deg).
+2. The held-out prediction: a screw r/h 2 log of the same hidden cell against the calibrated
+   scenario's r/h 2 runs (`--repeats` of them, each drawing the fitted keys): its mean F_z over
+   the window inside the band of those runs (mean +- 2 sd)?
+3. With `--goal`: a four-key fit from four logs (linear, r/h 0.6, 1, 2) of the first set, timed.
+
+    python scripts/bench_calibrate.py [--sets 3] [--repeats 8] [--depth-mm 16] [--goal] [--out DIR]
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+
+import numpy as np
+
+from screwbench.experiments import run_scenario
+from screwbench.scenario import load_scenario
+from screwbench.sim.result import DEPTH, FZ
+from screwbench.studies.calibration import calibrate, read_log, synthesize_log
+from screwbench.studies.calibration.outputs import write_calibration
+
+SCENARIO = Path(__file__).resolve().parents[1] / "scenarios" / "table5.yaml"
+SETS = (  # friction, tilt deg, azimuth deg, z force bias N: inside Table 5's drawn ranges
+    (0.18, 0.30, 40.0, 0.5),
+    (0.12, 0.35, -100.0, -0.8),
+    (0.22, 0.25, 160.0, 0.0),
+)
+KEYS = ("cell.friction", "misalignment.hole_tilt_deg", "misalignment.hole_tilt_azimuth_deg")
+BIAS = "sensor.bias_n[2]"
+LINEAR = ["controller.strategy=linear"]
+
+
+def screw(r_over_h: float) -> list[str]:
+    return ["controller.strategy=screw", f"controller.r_over_h={r_over_h}"]
+
+
+def hidden_cell(values: tuple[float, float, float, float], depth_mm: float) -> list[str]:
+    mu, tilt, azimuth, bias = values
+    return [
+        f"cell.friction={mu}",
+        f"misalignment.hole_tilt_deg={tilt}",
+        f"misalignment.hole_tilt_azimuth_deg={azimuth}",
+        f"sensor.bias_n=[0, 0, {bias}]",
+        "misalignment.draw_tilt_deg=null",
+        "misalignment.draw_offset_mm=null",
+        "misalignment.draw_peg_offset_mm=null",
+        f"run.depth_mm={depth_mm}",
+        f"run.window_mm=[1, {depth_mm}]",
+    ]
+
+
+def fit(logs: list[Path], out: Path) -> tuple[object, float]:
+    started = time.perf_counter()
+    cal = calibrate(SCENARIO, logs, fit=[*KEYS, BIAS], out=out, progress=lambda line: None)
+    write_calibration(cal, out)
+    return cal, time.perf_counter() - started
+
+
+def mean_fz(table_fz: np.ndarray, depth: np.ndarray, window: tuple[float, float]) -> float:
+    inside = (depth >= window[0]) & (depth <= window[1])
+    return float(table_fz[inside].mean())
+
+
+def validate(
+    values: tuple[float, float, float, float],
+    s: int,
+    folder: Path,
+    *,
+    depth_mm: float,
+    repeats: int,
+) -> dict[str, object]:
+    """One hidden set: its logs, the fit, the held-out prediction (module docstring, 1-2)."""
+    window = (depth_mm - 6.0, depth_mm)
+    cell = hidden_cell(values, depth_mm)
+    logs = [
+        synthesize_log(SCENARIO, folder / "linear.csv", cell + LINEAR, seed=10 * s + 1),
+        synthesize_log(SCENARIO, folder / "screw1.csv", cell + screw(1), seed=10 * s + 2),
+    ]
+    held_out = synthesize_log(SCENARIO, folder / "screw2.csv", cell + screw(2), seed=10 * s + 3)
+    cal, wall = fit(logs, folder / "fit")
+    keys = [
+        (key.name, values[i], float(cal.values[i]), cal.interval(i), cal.determined[i])
+        for i, key in enumerate(cal.keys)
+    ]
+    log = read_log(held_out)
+    measured = mean_fz(log.wrench[:, 2], log.depth_mm, window)
+    predicted = []
+    for seed in range(repeats):
+        run = load_scenario(
+            folder / "fit" / "calibrated.yaml",
+            [
+                *screw(2),
+                f"run.seed={seed}",
+                f"run.depth_mm={depth_mm}",
+                f"run.window_mm=[1, {depth_mm}]",
+            ],
+        )
+        table = run_scenario(run).table
+        predicted.append(mean_fz(table[:, FZ], table[:, DEPTH], window))
+    mean, sd = float(np.mean(predicted)), float(np.std(predicted, ddof=1))
+    return {
+        "keys": keys,
+        "runs": cal.evaluations,
+        "wall_s": wall,
+        "window": window,
+        "held_out": (measured, mean, 2 * sd),
+        "held_out_inside": abs(measured - mean) <= 2 * sd,
+    }
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--sets", type=int, default=3)
+    parser.add_argument("--repeats", type=int, default=8)
+    parser.add_argument("--depth-mm", type=float, default=16.0)
+    parser.add_argument("--goal", action="store_true")
+    parser.add_argument("--out", type=Path, default=Path("runs/bench_calibrate"))
+    args = parser.parse_args()
+    for s, values in enumerate(SETS[: args.sets]):
+        result = validate(
+            values, s, args.out / f"set{s}", depth_mm=args.depth_mm, repeats=args.repeats
+        )
+        print(f"set {s}: hidden {values}; {result['runs']} runs, {result['wall_s']:.0f} s")
+        for name, truth, fitted, (lo, hi), determined in result["keys"]:  # type: ignore[attr-defined]
+            error = fitted - truth
+            if name.endswith("_deg"):
+                shown = f"{error:+.4f} deg"
+            elif truth:
+                shown = f"{error / truth:+.2%}"
+            else:
+                shown = f"{error:+.3f}"
+            covered = "covers" if lo <= truth <= hi else "MISSES"
+            flag = "" if determined else " (not determined)"
+            print(
+                f"  {name:<38} {truth:>8.4g} {fitted:>10.5g} "
+                f"[{lo:.5g}, {hi:.5g}] {covered} ({shown}){flag}"
+            )
+        measured, mean, band = result["held_out"]  # type: ignore[misc]
+        inside = "inside" if result["held_out_inside"] else "OUTSIDE"
+        print(
+            f"  held out r/h 2: mean F_z over {result['window']} mm measured {measured:.2f} N, "
+            f"predicted {mean:.2f} +- {band:.2f} N (2 sd of {args.repeats} draws): {inside}"
+        )
+    if args.goal:
+        cell = hidden_cell(SETS[0], args.depth_mm)
+        folder = args.out / "goal"
+        logs = [
+            synthesize_log(SCENARIO, folder / f"log{i}.csv", cell + strategy, seed=100 + i)
+            for i, strategy in enumerate([LINEAR, screw(0.6), screw(1), screw(2)])
+        ]
+        cal, wall = fit(logs, folder / "fit")
+        print(
+            f"goal: {len(cal.keys)} keys from {len(logs)} logs: {wall:.0f} s, "
+            f"{cal.evaluations} runs (goal 300 s); fitted {np.round(cal.values, 4).tolist()}"
+        )
+
+
+if __name__ == "__main__":
+    main()
