@@ -85,9 +85,9 @@ def validate(
     ]
     held_out = synthesize_log(SCENARIO, folder / "screw2.csv", cell + screw(2), seed=10 * s + 3)
     cal, wall = fit(logs, folder / "fit")
-    keys = [
+    keys = [  # (the hidden sets give the first four keys: friction, tilt, azimuth, bias)
         (key.name, values[i], float(cal.values[i]), cal.interval(i), cal.determined[i])
-        for i, key in enumerate(cal.keys)
+        for i, key in enumerate(cal.keys[: len(values)])
     ]
     log = read_log(held_out)
     measured = mean_fz(log.wrench[:, 2], log.depth_mm, window)

@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import yaml
 from tests.conftest import SCENARIOS, one_line_error, run_cli
 
 from screwbench.errors import ConfigError
@@ -36,6 +37,7 @@ def test_default_keys_start_at_the_scenario_and_vectors_are_written_whole():
     ("spec", "problem"),
     [
         ("cell.nothing=0:1", "not a key"),
+        ("cell.frction", "did you mean 'friction'"),
         ("cell.friction=0.3:0.1", "LO < HI"),
         ("cell.friction=a:b", "LO:HI"),
         ("sensor.bias_n", "is a vector"),
@@ -195,6 +197,8 @@ def test_a_hidden_friction_is_recovered_and_the_anisotropy_flagged_from_a_linear
     content = json.loads(files[1].read_text())
     assert [k["determined"] for k in content["keys"]] == [True, False]
     assert content["keys"][1]["note"] == "not determined by these logs"
+    section = yaml.safe_load(files[0].read_text())["calibrated"]
+    assert section["keys"] == ["cell.friction"] and section["bounds"] == [[0.02, 0.8]]
     drawn = load_scenario(files[0], ["run.seed=1"])
     assert drawn.cell.friction == pytest.approx(0.2, abs=0.02)
     assert drawn.cell.friction != pytest.approx(cal.values[0], abs=1e-12)

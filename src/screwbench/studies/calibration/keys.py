@@ -13,7 +13,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
-from screwbench.errors import ConfigError
+from screwbench.errors import ConfigError, did_you_mean
 from screwbench.scenario.calibrated import KEY_PATTERN
 
 # The keys a log can determine when none are named (the list: friction, its
@@ -140,7 +140,9 @@ def _lookup(tree: dict[str, Any], key: str) -> Any:
     node: Any = tree
     for part in key.split("."):
         if not isinstance(node, dict) or part not in node:
-            raise ConfigError("--fit", f"{key} is not a key of the scenario")
+            guess = did_you_mean(part, node) if isinstance(node, dict) else None
+            hint = f"; did you mean {guess!r}?" if guess else ""
+            raise ConfigError("--fit", f"{key} is not a key of the scenario{hint}")
         node = node[part]
     return node
 

@@ -76,6 +76,7 @@ def calibrated_tree(cal: Calibration) -> dict[str, Any]:
         "keys": [cal.keys[i].name for i in determined],
         "value": [float(cal.values[i]) for i in determined],
         "covariance": [[float(cal.covariance[i, j]) for j in determined] for i in determined],
+        "bounds": [[cal.keys[i].lo, cal.keys[i].hi] for i in determined],
         "draw": True,
     }
     return tree
