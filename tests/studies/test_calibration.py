@@ -211,8 +211,8 @@ def test_a_hidden_friction_is_recovered_and_the_anisotropy_flagged_from_a_linear
 @pytest.mark.slow
 @pytest.mark.xfail(
     strict=True,
-    reason="issue 23 open: the intervals miss the hidden value in 7 of 12 cases and the azimuth "
-    "is within 0.5 deg, not 0.03 (docs/calibration.md, Validation)",
+    reason="issue 23 open: one of the three sets stops 0.37 deg of azimuth away with every "
+    "interval missing; 7 of 12 intervals cover (docs/calibration.md, Validation)",
 )
 def test_hidden_sets_are_recovered_and_a_held_out_setting_predicted(tmp_path):
     """Issue 23's validation (scripts/bench_calibrate.py prints the same): for three hidden

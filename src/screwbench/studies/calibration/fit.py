@@ -328,7 +328,8 @@ def calibrate(
     z = np.array([k.scaled(k.initial) for k in keys])
     weights: list[np.ndarray] = []
     message = ""
-    for xtol, most in STAGES:  # the scatter where the fit starts, then where the first ended
+    for stage, (xtol, most) in enumerate(STAGES):  # each weighted by the scatter where it starts
+        before = z.copy()
         scatter = _scatter(evaluate([values_of(z)] * SCATTER_SEEDS, seeds))
         weights[:] = [
             1.0 / np.sqrt(noise[None, :] ** 2 / c[:, None] + sd**2)
@@ -347,6 +348,8 @@ def calibrate(
             max_nfev=min(most, max_evaluations),
         )
         z, message = np.asarray(solution.x), str(solution.message)
+        if stage > 0 and np.max(np.abs(z - before)) < SETTLED:
+            break
     values = values_of(z)
     jacobian = jac(z) / spans[None, :]  # d r / d value (file units)
     fitted = evaluate([values])[0]
@@ -413,10 +416,14 @@ AZIMUTH = "misalignment.hole_tilt_azimuth_deg"
 # Runs of a point with other seeds, whose spread is the model's own scatter per bin (and, with
 # the sensor's zero and drift drawn, the intervals' nuisance): CHOSEN, 4.
 SCATTER_SEEDS = 4
-# (xtol, evaluations at most) of the two stages: a coarse fit with the scatter at the start,
-# then a fine one with the scatter where the first ended (a start short of contact has no
-# scatter where the optimum is in contact): CHOSEN.
-STAGES = ((1e-2, 10), (1e-3, 25))
+# (xtol, evaluations at most) of the stages: a coarse fit with the scatter at the start, then
+# fine ones, each with the scatter where the last ended (a start short of contact has no
+# scatter where the optimum is in contact), until one moves the keys less than `SETTLED` of
+# their bounds: CHOSEN. (Measured: with two stages a set's fit stopped at mu 0.2176, tilt
+# 0.2507 deg, azimuth 160.49 deg, bias 0.31 N; started at the hidden 0.22, 0.25, 160, 0 it
+# stayed there, every interval covering it.)
+STAGES = ((1e-2, 10), (1e-3, 25), (1e-3, 25), (1e-3, 25))
+SETTLED = 2e-3
 
 
 def _spread(runs: list[list[np.ndarray]], weights: list[np.ndarray]) -> np.ndarray:
