@@ -90,6 +90,8 @@ class Calibration:
         iterations: the optimiser's Jacobian evaluations.
         wall_time_s: how long it took.
         message: the optimiser's reason for stopping.
+        fixed: the `--set` overrides the fit kept.
+        fitted_sets: the overrides that set the fitted values (a vector key written whole).
     """
 
     keys: list[FitKey]
@@ -112,6 +114,7 @@ class Calibration:
     window_mm: tuple[float, float] | None
     bin_mm: float
     fixed: tuple[str, ...] = ()
+    fitted_sets: tuple[str, ...] = ()
 
     def interval(self, i: int) -> tuple[float, float]:
         """The 95 % interval of key i, clipped to its bounds."""
@@ -392,6 +395,7 @@ def calibrate(
         window_mm=window_mm,
         bin_mm=bin_mm,
         fixed=tuple(fixed),
+        fitted_sets=tuple(overrides(keys, list(values), tree)),
     )
 
 

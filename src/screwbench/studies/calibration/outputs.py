@@ -17,7 +17,6 @@ import yaml
 
 from screwbench.scenario.yaml_io import load_yaml
 from screwbench.studies.calibration.fit import MEAN_CELL, Calibration
-from screwbench.studies.calibration.keys import overrides
 from screwbench.studies.calibration.residual import CHANNELS
 from screwbench.version import __version__
 
@@ -67,9 +66,8 @@ def calibrated_tree(cal: Calibration) -> dict[str, Any]:
     from screwbench.scenario.loading import apply_override
 
     tree = load_yaml(Path(cal.scenario_path).read_text()) or {}
-    tree_now = _resolved(cal)
     sets = [s for s in MEAN_CELL if s.startswith("misalignment.")] + list(cal.fixed)
-    for assignment in sets + overrides(cal.keys, list(cal.values), tree_now):
+    for assignment in sets + list(cal.fitted_sets):
         apply_override(tree, assignment)
     determined = [i for i, d in enumerate(cal.determined) if d]
     tree["calibrated"] = {
@@ -80,12 +78,6 @@ def calibrated_tree(cal: Calibration) -> dict[str, Any]:
         "draw": True,
     }
     return tree
-
-
-def _resolved(cal: Calibration) -> dict[str, Any]:
-    from screwbench.scenario import load_scenario
-
-    return load_scenario(cal.scenario_path, [*MEAN_CELL, *cal.fixed]).to_dict()
 
 
 def calibrated_yaml(cal: Calibration) -> str:
