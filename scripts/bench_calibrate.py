@@ -6,7 +6,8 @@
    interval covers it and the fit's error (relative; angles in deg).
 2. The held-out prediction: a screw r/h 2 log of the same hidden cell against the calibrated
    scenario's r/h 2 runs (`--repeats` of them, each drawing the fitted keys): its mean F_z over
-   the window inside the band of those runs (mean +- 2 sd)?
+   the window inside the 95 % prediction interval of one new log from those runs
+   (mean +- t(n - 1) sd sqrt(1 + 1 / n): the draws' mean and sd are estimates from n runs)?
 3. With `--goal`: a four-key fit from four logs (linear, r/h 0.6, 1, 2) of the first set, timed.
 
     python scripts/bench_calibrate.py [--sets 3] [--repeats 8] [--depth-mm 16] [--goal] [--out DIR]
@@ -17,13 +18,15 @@ from __future__ import annotations
 import argparse
 import time
 from pathlib import Path
+from typing import Any, cast
 
 import numpy as np
+from scipy import stats
 
 from screwbench.experiments import run_scenario
 from screwbench.scenario import load_scenario
 from screwbench.sim.result import DEPTH, FZ
-from screwbench.studies.calibration import calibrate, read_log, synthesize_log
+from screwbench.studies.calibration import Calibration, calibrate, read_log, synthesize_log
 from screwbench.studies.calibration.outputs import write_calibration
 
 SCENARIO = Path(__file__).resolve().parents[1] / "scenarios" / "table5.yaml"
@@ -56,7 +59,7 @@ def hidden_cell(values: tuple[float, float, float, float], depth_mm: float) -> l
     ]
 
 
-def fit(logs: list[Path], out: Path) -> tuple[object, float]:
+def fit(logs: list[Path], out: Path) -> tuple[Calibration, float]:
     started = time.perf_counter()
     cal = calibrate(SCENARIO, logs, fit=[*KEYS, BIAS], out=out, progress=lambda line: None)
     write_calibration(cal, out)
@@ -85,13 +88,11 @@ def validate(
     ]
     held_out = synthesize_log(SCENARIO, folder / "screw2.csv", cell + screw(2), seed=10 * s + 3)
     cal, wall = fit(logs, folder / "fit")
-    keys = [  # (the hidden sets give the first four keys: friction, tilt, azimuth, bias)
-        (key.name, values[i], float(cal.values[i]), cal.interval(i), cal.determined[i])
-        for i, key in enumerate(cal.keys[: len(values)])
-    ]
+    keys = fitted_keys(cal, values)  # the hidden sets give the first four keys
     log = read_log(held_out)
     measured = mean_fz(log.wrench[:, 2], log.depth_mm, window)
-    predicted = []
+    predicted: list[float] = []
+    invalid: list[str] = []
     for seed in range(repeats):
         run = load_scenario(
             folder / "fit" / "calibrated.yaml",
@@ -102,16 +103,25 @@ def validate(
                 f"run.window_mm=[1, {depth_mm}]",
             ],
         )
-        table = run_scenario(run).table
-        predicted.append(mean_fz(table[:, FZ], table[:, DEPTH], window))
+        result = run_scenario(run)
+        if result.summary.get("valid") is False:  # not a prediction (sim.validity)
+            invalid.append(result.summary["invalid_reasons"][0])
+            continue
+        predicted.append(mean_fz(result.table[:, FZ], result.table[:, DEPTH], window))
     mean, sd = float(np.mean(predicted)), float(np.std(predicted, ddof=1))
+    n = len(predicted)
+    band = float(stats.t.ppf(0.975, n - 1)) * sd * np.sqrt(1.0 + 1.0 / n)
     return {
         "keys": keys,
         "runs": cal.evaluations,
+        "iterations": cal.iterations,
+        "refreshes": cal.refreshes,
         "wall_s": wall,
         "window": window,
-        "held_out": (measured, mean, 2 * sd),
-        "held_out_inside": abs(measured - mean) <= 2 * sd,
+        "held_out": (measured, mean, band, 2 * sd),
+        "held_out_inside": abs(measured - mean) <= band,
+        "invalid": invalid,
+        "draws": len(predicted),
     }
 
 
@@ -127,27 +137,21 @@ def main() -> None:
         result = validate(
             values, s, args.out / f"set{s}", depth_mm=args.depth_mm, repeats=args.repeats
         )
-        print(f"set {s}: hidden {values}; {result['runs']} runs, {result['wall_s']:.0f} s")
-        for name, truth, fitted, (lo, hi), determined in result["keys"]:  # type: ignore[attr-defined]
-            error = fitted - truth
-            if name.endswith("_deg"):
-                shown = f"{error:+.4f} deg"
-            elif truth:
-                shown = f"{error / truth:+.2%}"
-            else:
-                shown = f"{error:+.3f}"
-            covered = "covers" if lo <= truth <= hi else "MISSES"
-            flag = "" if determined else " (not determined)"
-            print(
-                f"  {name:<38} {truth:>8.4g} {fitted:>10.5g} "
-                f"[{lo:.5g}, {hi:.5g}] {covered} ({shown}){flag}"
-            )
-        measured, mean, band = result["held_out"]  # type: ignore[misc]
+        print(
+            f"set {s}: hidden {values}; {result['runs']} runs, {result['iterations']} "
+            f"iterations ({result['refreshes']} differenced), {result['wall_s']:.0f} s"
+        )
+        print_keys(result["keys"])  # type: ignore[arg-type]
+        measured, mean, band, two_sd = cast(tuple[float, ...], result["held_out"])
         inside = "inside" if result["held_out_inside"] else "OUTSIDE"
         print(
             f"  held out r/h 2: mean F_z over {result['window']} mm measured {measured:.2f} N, "
-            f"predicted {mean:.2f} +- {band:.2f} N (2 sd of {args.repeats} draws): {inside}"
+            f"predicted {mean:.2f} +- {band:.2f} N (95 % prediction interval of one log from "
+            f"{result['draws']} valid draws; 2 sd: {two_sd:.2f}): "
+            f"{inside}"
         )
+        for reason in cast(list[str], result["invalid"]):
+            print(f"  a held-out draw outside the model's validity (left out): {reason}")
     if args.goal:
         cell = hidden_cell(SETS[0], args.depth_mm)
         folder = args.out / "goal"
@@ -158,7 +162,35 @@ def main() -> None:
         cal, wall = fit(logs, folder / "fit")
         print(
             f"goal: {len(cal.keys)} keys from {len(logs)} logs: {wall:.0f} s, "
-            f"{cal.evaluations} runs (goal 300 s); fitted {np.round(cal.values, 4).tolist()}"
+            f"{cal.evaluations} runs, {cal.iterations} iterations ({cal.refreshes} "
+            "differenced); the goal is 300 s"
+        )
+        print_keys(fitted_keys(cal, SETS[0]))
+
+
+def fitted_keys(cal: Calibration, values: tuple[float, ...]) -> list[tuple[Any, ...]]:
+    """(name, hidden, fitted, interval, determined) of the keys the hidden set gives."""
+    return [
+        (key.name, values[i], float(cal.values[i]), cal.interval(i), cal.determined[i])
+        for i, key in enumerate(cal.keys[: len(values)])
+    ]
+
+
+def print_keys(keys: list[tuple[Any, ...]]) -> None:
+    """Each key's hidden value, fit, interval, whether it covers and the error."""
+    for name, truth, fitted, (lo, hi), determined in keys:
+        error = fitted - truth
+        if name.endswith("_deg"):
+            shown = f"{error:+.4f} deg"
+        elif truth:
+            shown = f"{error / truth:+.2%}"
+        else:
+            shown = f"{error:+.3f}"
+        covered = "covers" if lo <= truth <= hi else "MISSES"
+        flag = "" if determined else " (not determined)"
+        print(
+            f"  {name:<38} {truth:>8.4g} {fitted:>10.5g} "
+            f"[{lo:.5g}, {hi:.5g}] {covered} ({shown}){flag}"
         )
 
 

@@ -93,6 +93,11 @@ class RunsFailedError(ScrewbenchError):
     exit_code = EXIT_FAILED
 
 
+class OutsideValidityError(RunsFailedError):
+    """A run that must be a result (a synthetic measurement) is outside the model's validity
+    (`sim.validity`); the message gives the check, and the run's summary what to try."""
+
+
 class ShadowedScenarioWarning(UserWarning):
     """A local scenario file of a shipped scenario's name is used instead of the shipped one."""
 

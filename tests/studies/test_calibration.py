@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
+from scipy import stats
 from tests.conftest import SCENARIOS, one_line_error, run_cli
 
 from screwbench.errors import ConfigError
@@ -18,7 +19,13 @@ from screwbench.scenario.calibrated import apply_calibrated
 from screwbench.studies.calibration import calibrate, synthesize_log
 from screwbench.studies.calibration.keys import DEFAULT_FIT, overrides, parse_fit
 from screwbench.studies.calibration.outputs import write_calibration
-from screwbench.studies.calibration.residual import bin_edges, depth_bins, intervals
+from screwbench.studies.calibration.residual import (
+    bin_edges,
+    bins_with_free_space,
+    depth_bins,
+    free_space_span,
+    intervals,
+)
 
 TABLE5 = SCENARIOS / "table5.yaml"
 
@@ -60,6 +67,25 @@ def test_depth_bins_are_the_means_of_the_samples_inside():
     np.testing.assert_allclose(means[1], wrench[2:5].mean(axis=0))
 
 
+def test_the_free_space_bin_is_the_reading_before_the_mouth_or_the_first_contact():
+    """A log 2 mm above the mouth down to 10 mm reading a zero of (0.1, -0.2, 0.5) N plus noise
+    until a contact at 4 mm (or none): its free-space bin ends 0.25 mm above the mouth (1 mm up)
+    or above the contact, whichever is first, and its mean is the zero."""
+    rng = np.random.default_rng(2)
+    depth = np.linspace(-3.0, 10.0, 1301)
+    zero = np.array([0.1, -0.2, 0.5, 0.0, 0.0, 0.0])
+    wrench = zero + rng.normal(0.0, 0.02, (depth.size, 6))
+    assert free_space_span(depth, wrench, mouth_mm=1.0) == (-3.0, -1.25)
+    touching = wrench.copy()
+    touching[depth >= -2.0, 2] -= 5.0  # a contact before the mouth (a fixture far off)
+    start, end = free_space_span(depth, touching, mouth_mm=1.0)
+    assert start == -3.0 and end == pytest.approx(-2.25, abs=0.011)
+    means, counts = bins_with_free_space(depth, wrench, bin_edges((1.0, 10.0), 0.5), (-3.0, -1.25))
+    assert counts[0] == np.sum(depth < -1.25) and len(means) == 19
+    np.testing.assert_allclose(means[0], zero, atol=3 * 0.02 / np.sqrt(counts[0]))
+    assert free_space_span(depth[depth > -1.1], wrench[depth > -1.1], mouth_mm=1.0) is None
+
+
 def test_intervals_cover_a_linear_model_at_their_rate_with_correlated_noise():
     """y = X b + e with AR(1) noise (rho 0.6) along each of 4 sequences of 60: the nominal 95 %
     intervals cover the true b in at least 85 % of 400 draws (measured 88 %: Newey-West's
@@ -81,6 +107,38 @@ def test_intervals_cover_a_linear_model_at_their_rate_with_correlated_noise():
         found = intervals(design, y - design @ fitted, sequences)
         hits += np.abs(fitted - truth) <= found.half_width
     assert np.all((hits / 400 >= 0.85) & (hits / 400 <= 0.99)), hits / 400
+
+
+def test_intervals_cover_per_log_offsets_that_only_a_few_runs_measure():
+    """y = X b + an offset per sequence (sd 1, what a log's sensor zero does) + white noise;
+    the nuisance columns are 4 runs of such offsets: the intercept's nominal 95 % interval
+    covers it in at least 93 % of 400 draws (measured 94.8 %; with the residuals' t instead of
+    Welch-Satterthwaite's 3-ish degrees of freedom, 92.5 %)."""
+    rng = np.random.default_rng(11)
+    n, truth = 60, np.array([1.0, -0.5])
+    x = np.linspace(0, 1, n)
+    design = np.concatenate([np.stack([np.ones(n), x], axis=1)] * 4)
+    sequences = [np.arange(i * n, (i + 1) * n) for i in range(4)]
+
+    def offsets() -> np.ndarray:
+        return np.concatenate([np.full(n, rng.normal()) for _ in sequences])
+
+    hits = np.zeros(2)
+    for _ in range(400):
+        y = design @ truth + offsets() + rng.normal(0, 0.1, 4 * n)
+        fitted = np.linalg.lstsq(design, y, rcond=None)[0]
+        runs = np.stack([offsets() + rng.normal(0, 0.1, 4 * n) for _ in range(4)], axis=1)
+        columns = (runs - runs.mean(axis=1, keepdims=True)) / np.sqrt(3.0)
+        found = intervals(design, y - design @ fitted, sequences, columns)
+        hits += np.abs(fitted - truth) <= found.half_width
+    assert hits[0] / 400 >= 0.93, hits / 400
+
+    # Residuals of zero: the variance is the columns' alone, and its t has their 3 degrees of
+    # freedom (the closed form: t_0.975(3) times the shift's standard deviation).
+    found = intervals(design, np.zeros(4 * n), sequences, columns)
+    shift = np.linalg.pinv(design.T @ design) @ design.T @ columns
+    sd = np.sqrt(np.sum(shift**2, axis=1))
+    np.testing.assert_allclose(found.half_width, stats.t.ppf(0.975, 3) * sd, rtol=1e-9)
 
 
 def test_a_parameter_the_residuals_do_not_see_has_no_interval():
@@ -238,3 +296,28 @@ def test_hidden_sets_are_recovered_and_a_held_out_setting_predicted(tmp_path):
             elif key == "cell.friction":
                 assert abs(fitted - truth) <= 0.05 * truth, (s, key, truth, fitted)
         assert result["held_out_inside"], (s, result["held_out"])
+
+
+def test_a_fit_whose_runs_are_outside_the_models_validity_says_so(tmp_path):
+    """At a 2 ms step the fit's runs press 20-27 um into a 20 um clearance's wall (the
+    penetration limit is 2 um, `sim.validity`): the result, calibration.json, calibrated.yaml
+    and calibration.html say the fitted values' runs are outside the model's validity."""
+    log = _log(tmp_path, [*SHORT, "controller.strategy=linear"], seed=3)
+    hole = [s for s in SHORT if s.startswith("misalignment.hole")]
+    coarse = ["run.timestep_ms=2", "run.mouth_timestep_ms=2"]
+    cal = calibrate(
+        TABLE5,
+        [log],
+        fit=["cell.friction"],
+        out=tmp_path / "cal",
+        workers=2,
+        fixed=[*hole, *coarse],
+        max_evaluations=2,
+    )
+    assert cal.outside_validity and cal.runs_outside >= 1
+    assert all("penetration" in r and r.startswith("log3: ") for r in cal.outside_validity)
+    files = write_calibration(cal, tmp_path / "cal")
+    content = json.loads(files[1].read_text())
+    assert content["outside_validity"] == list(cal.outside_validity)
+    assert "WARNING: outside the model's validity" in files[0].read_text()
+    assert "outside the model's validity" in files[2].read_text()

@@ -57,8 +57,11 @@ def calibrate(args: argparse.Namespace) -> int:
         print(f"{key.name:<36} {result.values[i]:>10.5g} {f'{lo:.5g} - {hi:.5g}':>24}{note}")
     rms = ", ".join(f"{c} {v:.3g}" for c, v in result.residual_rms.items())
     print(f"  residual RMS of the bin means: {rms}")
+    for reason in result.outside_validity:
+        print(f"  WARNING: at the fitted values a run is outside the model's validity: {reason}")
     print(
-        f"  {result.evaluations} runs, {result.iterations} iterations, "
+        f"  {result.evaluations} runs, {result.iterations} iterations "
+        f"({result.refreshes} with forward differences), "
         f"{result.wall_time_s:.0f} s; wrote {', '.join(str(f) for f in files)}"
     )
     return 0

@@ -1,7 +1,8 @@
-"""Calibrating a scenario to a real cell's measured F/T logs: the log format (`logs`), the
-fitted keys (`keys`), the comparison and the intervals (`residual`), the fit (`fit`), what it
-writes (`outputs`) and logs synthesised from hidden parameters (`synthetic`).
-docs/calibration.md is the user's guide."""
+"""Calibrating a scenario to a real cell's measured F/T logs: the log format and its reader
+(`logs`; its header in `log_header`, its value and unit checks in `log_checks`, the columns,
+table and error they share in `log_table`), the fitted keys (`keys`), the comparison and the
+intervals (`residual`), the fit (`fit`), what it writes (`outputs`) and logs synthesised from
+hidden parameters (`synthetic`). docs/calibration.md is the user's guide."""
 
 from screwbench.studies.calibration.fit import Calibration, calibrate
 from screwbench.studies.calibration.logs import MeasuredLog, MeasuredLogError, read_log

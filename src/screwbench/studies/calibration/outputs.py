@@ -54,6 +54,9 @@ def to_json(cal: Calibration) -> dict[str, Any]:
         "bin_mm": cal.bin_mm,
         "evaluations": cal.evaluations,
         "iterations": cal.iterations,
+        "difference_jacobians": cal.refreshes,
+        "outside_validity": list(cal.outside_validity),
+        "runs_outside_validity": cal.runs_outside,
         "wall_time_s": round(cal.wall_time_s, 1),
         "optimizer": f"scipy.optimize.least_squares (trf): {cal.message}",
         "screwbench_version": __version__,
@@ -92,6 +95,10 @@ def calibrated_yaml(cal: Calibration) -> str:
         lo, hi = cal.interval(i)
         note = "" if cal.determined[i] else "  NOT DETERMINED by these logs (kept, not drawn)"
         lines.append(f"#   {k.name}: {cal.values[i]:.6g} [{lo:.6g}, {hi:.6g}]{note}")
+    lines += [
+        f"# WARNING: outside the model's validity at these values: {r}"
+        for r in cal.outside_validity
+    ]
     body = yaml.safe_dump(calibrated_tree(cal), sort_keys=False, default_flow_style=None)
     return "\n".join(lines) + "\n" + body
 
@@ -128,11 +135,23 @@ def calibration_html(cal: Calibration) -> str:
         "<!doctype html><html><head><meta charset='utf-8'><title>screwbench calibration</title>"
         "<style>body{font-family:sans-serif;max-width:1100px;margin:auto}"
         "td,th{padding:2px 8px;text-align:left}img{width:100%}</style></head><body>"
-        f"<h1>Calibration of {html.escape(str(cal.scenario_path))}</h1>"
+        f"<h1>Calibration of {html.escape(str(cal.scenario_path))}</h1>{_outside(cal)}"
         f"<p>{len(cal.logs)} logs, {cal.evaluations} simulated runs, {cal.iterations} "
-        f"iterations, {cal.wall_time_s:.0f} s. Residual RMS of the bin means: {rms}.</p>"
+        f"iterations ({cal.refreshes} with forward differences), {cal.wall_time_s:.0f} s. "
+        f"Residual RMS of the bin means: {rms}.</p>"
         "<table><tr><th>key</th><th>fitted</th><th>95 % interval</th><th>initial</th>"
         f"<th>bounds</th><th></th></tr>{''.join(rows)}</table>{figures}</body></html>"
+    )
+
+
+def _outside(cal: Calibration) -> str:
+    """A warning when runs at the fitted values are outside the model's validity."""
+    if not cal.outside_validity:
+        return ""
+    items = "".join(f"<li>{html.escape(r)}</li>" for r in cal.outside_validity)
+    return (
+        "<p style='color:#a00'><b>At the fitted values, runs are outside the model's validity"
+        f"</b> (docs/jamming.md): the fit is not a result.</p><ul>{items}</ul>"
     )
 
 
@@ -149,8 +168,10 @@ def _figure(cal: Calibration, j: int) -> str:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    edges = cal.edges[j]
+    edges, free = cal.edges[j], cal.free[j]
     centres = 0.5 * (edges[1:] + edges[:-1])
+    if free is not None:  # the free-space bin (the sensor's zero) at its span's middle
+        centres = np.concatenate([[0.5 * (free[0] + free[1])], centres])
     fig, axes = plt.subplots(2, 3, figsize=(11, 5.5), sharex=True)
     for c, ax in enumerate(axes.ravel()):
         ax.plot(centres, cal.measured[j][:, c], "k.-", label="measured")

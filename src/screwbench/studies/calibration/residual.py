@@ -5,7 +5,9 @@ residuals correlated along the depth, Newey and West 1987).
 
 Comparing bin means, not samples: a simulated and a real insertion do not slip at the same
 instants (stick-slip, the screw's reversals), but they must agree on the wrench over each
-depth interval; bin means also average the sensor's noise and quantisation out.
+depth interval; bin means also average the sensor's noise and quantisation out. What the
+model can not repeat from run to run weights the residuals (`seed_scatter`) and widens the
+intervals (`nuisance_columns`).
 """
 
 from __future__ import annotations
@@ -48,6 +50,64 @@ def depth_bins(
     with np.errstate(invalid="ignore", divide="ignore"):
         means = sums / counts[:, None]
     return means, counts
+
+
+# The free-space bin (`free_space_span`): the log's samples before the tip reaches the hole's
+# mouth, where the reading is the sensor's zero (a bias key is then measured, not inferred
+# through the contact: measured, a four-log fit of the z bias without it stopped at 2.5 N for a
+# hidden 0.5, friction 4 % low). CHOSEN: the bin ends 0.25 mm above the mouth, or above the
+# first force departing from the first samples' median by 10x the noise or 0.5 N if that comes
+# first; it needs at least 20 samples.
+CONTACT_NOISE_FACTOR = 10.0
+CONTACT_FORCE_N = 0.5
+FREE_MARGIN_MM = 0.25
+MIN_FREE_SAMPLES = 20
+
+
+def free_space_span(
+    depth_mm: np.ndarray, wrench: np.ndarray, mouth_mm: float
+) -> tuple[float, float] | None:
+    """The depth span of a log's free-space approach, or None if it has fewer than
+    `MIN_FREE_SAMPLES` samples.
+
+    Args:
+        depth_mm: the log's depth (below the chamfer's bottom).
+        wrench: its wrench (samples x 6).
+        mouth_mm: how far the hole's mouth sits above depth 0 (the chamfer's depth).
+    """
+    depth = np.maximum.accumulate(np.asarray(depth_mm, dtype=float))
+    force = np.asarray(wrench, dtype=float)[:, :3]
+    if len(force) <= MIN_FREE_SAMPLES:
+        return None
+    noise = channel_noise(np.asarray(wrench, dtype=float))[:3].max()
+    start = np.median(force[:MIN_FREE_SAMPLES], axis=0)
+    threshold = max(CONTACT_FORCE_N, CONTACT_NOISE_FACTOR * noise)
+    touching = np.linalg.norm(force - start, axis=1) > threshold
+    end = -mouth_mm - FREE_MARGIN_MM
+    if touching.any():
+        end = min(end, float(depth[int(np.argmax(touching))]) - FREE_MARGIN_MM)
+    if int(np.sum(depth < end)) < MIN_FREE_SAMPLES:
+        return None
+    return float(depth[0]), float(end)
+
+
+def bins_with_free_space(
+    depth_mm: np.ndarray,
+    wrench: np.ndarray,
+    edges: np.ndarray,
+    free_mm: tuple[float, float] | None,
+) -> tuple[np.ndarray, np.ndarray]:
+    """`depth_bins`, with the mean and count of the samples in `free_mm` (the free-space span)
+    as a first row when it is given."""
+    means, counts = depth_bins(depth_mm, wrench, edges)
+    if free_mm is None:
+        return means, counts
+    depth = np.maximum.accumulate(np.asarray(depth_mm, dtype=float))
+    inside = depth < free_mm[1]
+    count = float(inside.sum())
+    with np.errstate(invalid="ignore"):
+        free = np.asarray(wrench, dtype=float)[inside].mean(axis=0) if count else np.full(6, np.nan)
+    return np.vstack([free, means]), np.concatenate([[count], counts])
 
 
 def channel_noise(wrench: np.ndarray) -> np.ndarray:
@@ -94,7 +154,9 @@ def intervals(
         nuisance: residual columns (m x q) of effects the fit does not estimate, each scaled to
             one standard deviation (a log's zero offset, its drift): their shift of the
             least-squares solution, ``G G^T`` with ``G = H^-1 J^T B``, is added (a constant
-            offset over a whole log is a correlation no lag window sees).
+            offset over a whole log is a correlation no lag window sees). The 95 % t then
+            has the Welch-Satterthwaite degrees of freedom of the two variances' sum (the
+            columns' count less one for theirs).
     """
     m, p = jacobian.shape
     g = jacobian * residual[:, None]
@@ -109,14 +171,19 @@ def intervals(
             omega += weight * (cross + cross.T)
     h_inv = np.linalg.pinv(jacobian.T @ jacobian, rcond=1e-12, hermitian=True)
     covariance = h_inv @ omega @ h_inv * m / max(m - p, 1)
+    residual_variance = np.diag(covariance).copy()
+    dof = np.full(p, float(max(m - p, 1)))
     if nuisance is not None and nuisance.size:
         shift = h_inv @ jacobian.T @ nuisance
         covariance = covariance + shift @ shift.T
+        dof = _satterthwaite(
+            residual_variance, float(max(m - p, 1)), np.sum(shift**2, axis=1), nuisance.shape[1] - 1
+        )
     # A direction the residuals do not see has no information: an unbounded interval.
     variance = np.diag(covariance).copy()
     blind = _blind(jacobian)
     variance[blind] = np.inf
-    t = stats.t.ppf(0.975, max(m - p, 1))
+    t = stats.t.ppf(0.975, dof)
     half = t * np.sqrt(np.maximum(variance, 0.0))
     sd = np.sqrt(np.maximum(variance, 0.0))
     with np.errstate(invalid="ignore", divide="ignore"):
@@ -125,7 +192,54 @@ def intervals(
     return Intervals(covariance=covariance, half_width=half, correlation=correlation)
 
 
+def _satterthwaite(a: np.ndarray, dof_a: float, b: np.ndarray, dof_b: int) -> np.ndarray:
+    """The degrees of freedom of the variance sum a + b, a estimated with `dof_a` and b with
+    `dof_b` (Welch-Satterthwaite): the nuisance's few runs (3 degrees of freedom from 4) make
+    the interval's t wider than the residuals' hundreds would."""
+    with np.errstate(invalid="ignore", divide="ignore"):
+        dof = (a + b) ** 2 / (a**2 / dof_a + b**2 / max(dof_b, 1))
+    return np.where(np.isfinite(dof) & (dof > 0), dof, dof_a)
+
+
 def _blind(jacobian: np.ndarray) -> np.ndarray:
     """Parameters whose column is numerically zero against the largest (relative 1e-9)."""
     norms = np.linalg.norm(jacobian, axis=0)
     return norms <= 1e-9 * max(float(norms.max(initial=0.0)), 1e-300)
+
+
+def seed_scatter(runs: list[list[np.ndarray]]) -> list[np.ndarray]:
+    """Per log, the standard deviation of each bin mean over runs that differ only in their
+    seed (`runs`: per run, per log, bins x 6).
+
+    A screw insertion's stick-slip events fall at other depths from seed to seed (a bin's F_z
+    moves by up to 10 N at r/h 1), a linear one's by ~0.01 N. A residual is weighted by this
+    scatter and the log's noise together: the fit does not chase what the model itself can not
+    repeat, and its cost is smooth enough to difference. (Measured on a linear log: the
+    sensor's drawn zero and drift move a bin in contact by up to 0.2 N through the loop, more
+    than the 0.03 N zero itself: a torque zero makes Eq. 41 tilt the peg.)
+    """
+    per_log = zip(*runs, strict=True)
+    return [np.std(np.stack(bins), axis=0, ddof=1) for bins in per_log]
+
+
+def nuisance_columns(runs: list[list[np.ndarray]], weights: list[np.ndarray]) -> np.ndarray:
+    """Runs of one point with other seeds as residual columns (`intervals`' nuisance): each
+    run's weighted deviation from their mean over sqrt(runs - 1), so that the columns' outer
+    product estimates the covariance of a run's residual from what the fit does not estimate
+    (a sensor's zero and drift, where stick-slip falls).
+
+    Args:
+        runs: per run, per log, the bin means (bins x 6).
+        weights: per log, the residuals' weights (bins x 6).
+    """
+    per_log = [np.stack(bins) for bins in zip(*runs, strict=True)]  # runs x bins x 6, per log
+    columns = [
+        np.concatenate(
+            [
+                ((sims[k] - sims.mean(axis=0)) * w).ravel()
+                for sims, w in zip(per_log, weights, strict=True)
+            ]
+        )
+        for k in range(len(runs))
+    ]
+    return np.stack(columns, axis=1) / np.sqrt(max(len(runs) - 1, 1))

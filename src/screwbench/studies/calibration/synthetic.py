@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from screwbench.errors import OutsideValidityError
 from screwbench.scenario import load_scenario
 from screwbench.sim.result import COLUMN
 from screwbench.studies.calibration.logs import LOG_COLUMNS
@@ -28,11 +29,17 @@ def synthesize_log(
         hidden: `key=value` overrides: the cell the log comes from, the strategy included
             (the strategy goes into the header; nothing else does).
         seed: the run's seed (its sensor noise, bias and drift).
+
+    Raises:
+        OutsideValidityError: the run is outside the model's validity (nothing is written).
     """
     from screwbench.experiments import run_scenario
 
     run = load_scenario(scenario, [*hidden, f"run.seed={seed}"])
     result = run_scenario(run)
+    if result.summary.get("valid") is False:  # not a measurement of any cell
+        reasons = "; ".join(result.summary.get("invalid_reasons") or [])
+        raise OutsideValidityError(f"{path}: the run is outside the model's validity: {reasons}")
     controller = run.to_dict()["controller"]
     header = yaml.safe_dump(
         {"frame": "tool", "label": Path(path).stem, "controller": controller},

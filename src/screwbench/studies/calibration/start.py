@@ -1,0 +1,85 @@
+"""Where the fit starts: each key at the scenario's value moved inside its bounds (`start_of`),
+the hole's tilt azimuth where the measured moment points (`azimuth_start`).
+
+A least squares started 90 deg or more away from the azimuth stops in another local minimum
+(measured: started at 0 deg for a hidden 40 deg, it ended at 96 deg with a 2 N force bias
+making up the difference), and a tilt of 0 touches nothing: a fit started there sees no
+gradient.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Callable, Sequence
+from typing import Any
+
+import numpy as np
+
+from screwbench.studies.calibration.evaluator import Evaluator
+from screwbench.studies.calibration.keys import FitKey
+
+AZIMUTH = "misalignment.hole_tilt_azimuth_deg"
+# A fitted key set to zero whose scenario draws it starts at its drawn range's middle.
+_DRAWN_START = {"misalignment.hole_tilt_deg": "draw_tilt_deg"}
+START_INSIDE = 0.05  # a start on a bound is moved this fraction of the bounds inside
+# Below this mean moment (N m per bin) the measured (mx, my) points nowhere.
+MOMENT_FLOOR_NM = 0.01
+
+
+def start_of(key: FitKey, tree: dict[str, Any]) -> FitKey:
+    """`key` with its start: the scenario's value (`tree`: with the user's `--set`), its drawn
+    range's middle if it is zero and drawn (`_DRAWN_START`), `START_INSIDE` of the bounds
+    inside them."""
+    initial = key.initial
+    drawn = (tree.get("misalignment") or {}).get(_DRAWN_START.get(key.name, ""), None)
+    if initial == 0.0 and drawn:
+        initial = 0.5 * (float(drawn[0]) + float(drawn[1]))
+    margin = START_INSIDE * key.span
+    initial = min(max(initial, key.lo + margin), key.hi - margin)
+    return dataclasses.replace(key, initial=initial)
+
+
+def moment_angle_deg(bins: Sequence[np.ndarray]) -> float | None:
+    """The direction of the moment (mx, my) summed over every log's bins (deg), or None if
+    it is too small to point anywhere (`MOMENT_FLOOR_NM`). A tilted bore bears on the peg at
+    its tip and at the mouth: the couple's axis turns with the tilt's azimuth."""
+    moment = np.concatenate([b[:, 3:5] for b in bins])
+    total = moment.sum(axis=0)
+    if np.linalg.norm(total) < MOMENT_FLOOR_NM * len(moment):
+        return None
+    return float(np.degrees(np.arctan2(total[1], total[0])))
+
+
+def azimuth_start(
+    keys: list[FitKey],
+    evaluate: Evaluator,
+    measured: list[np.ndarray],
+    progress: Callable[[str], None] | None,
+) -> list[FitKey]:
+    """`keys` with the azimuth (if fitted) started where the tilt's moment points as measured
+    (`moment_angle_deg`: it turns with the azimuth, one for one); two runs per log (the start
+    and the start + 90 deg) give its offset and sense."""
+    index = next((i for i, k in enumerate(keys) if k.name == AZIMUTH), None)
+    wanted = moment_angle_deg(measured)
+    if index is None or wanted is None:
+        return keys
+    start = np.array([k.initial for k in keys])
+    quarter = start.copy()
+    up = start[index] + 90.0 <= keys[index].hi
+    quarter[index] = start[index] + 90.0 if up else start[index] - 90.0
+    sims = evaluate([start, quarter])
+    at_start, at_quarter = moment_angle_deg(sims[0]), moment_angle_deg(sims[1])
+    if at_start is None or at_quarter is None:
+        return keys
+    sense = np.sign(wrap_deg(at_quarter - at_start) * (quarter[index] - start[index])) or 1.0
+    azimuth = wrap_deg(start[index] + sense * wrap_deg(wanted - at_start))
+    k = keys[index]
+    azimuth = min(max(azimuth, k.lo), k.hi)
+    if progress is not None:
+        progress(f"{AZIMUTH} starts at {azimuth:.1f} deg (the direction of the measured moment)")
+    return [*keys[:index], dataclasses.replace(k, initial=azimuth), *keys[index + 1 :]]
+
+
+def wrap_deg(angle_deg: float) -> float:
+    """`angle_deg` in [-180, 180)."""
+    return float((angle_deg + 180.0) % 360.0 - 180.0)
