@@ -11,12 +11,22 @@ interleaved, pruned and unpruned, best of `--rounds` each):
 - with `--jam N`: the jam study (scenarios/jam_rate.yaml, its first N draws x 3 strategies) on
   2 workers, in runs per minute.
 
+With `--against TREE` (another worktree of the project, e.g. the commit before a change) the
+single runs are made in subprocesses, one per run, alternating this tree and TREE (PYTHONPATH =
+each tree's `src`), best of `--rounds` each, and printed side by side; `--no-sweep` leaves out
+the sweep.
+
 Run: python scripts/bench_run.py [--rounds 2] [--sweep-depth-mm 6] [--jam 40]
+     python scripts/bench_run.py --against ../wt21_ref --rounds 3 --no-sweep
 """
 
 from __future__ import annotations
 
 import argparse
+import json
+import os
+import subprocess
+import sys
 import tempfile
 import time
 from pathlib import Path
@@ -80,6 +90,46 @@ def single_runs(rounds: int) -> None:
         print(f"  pruning speed-up ({name}): end to end x{e2e:.2f}, raw stepping x{raw:.2f}")
 
 
+def _single_in(tree: Path, overrides: list[str]) -> dict[str, float]:
+    """`_single` in a subprocess that imports screwbench from `tree`'s src."""
+    env = dict(os.environ, PYTHONPATH=str(tree / "src"))
+    out = subprocess.run(
+        [sys.executable, __file__, "--single-json", json.dumps(overrides)],
+        env=env,
+        capture_output=True,
+        text=True,
+        check=True,
+    ).stdout
+    return json.loads(out.strip().splitlines()[-1])
+
+
+def _line(r: dict[str, float]) -> str:
+    return (
+        f"realtime x{r['sim_s'] / r['wall_s']:.1f} end to end, x{r['sim_s'] / r['step_s']:.1f} "
+        f"raw; end to end / raw = {r['wall_s'] / r['step_s']:.3f}; "
+        f"Python {r['python_us']:.0f} us per period"
+    )
+
+
+def against(other: Path, rounds: int) -> None:
+    """The single runs of this tree and of `other`, alternating, best of `rounds` each (by
+    the ratio end to end / raw: the machine's load scales both)."""
+    trees = {"this tree": ROOT, str(other): other}
+    for name, overrides in CASES.items():
+        for prune in (True, False):
+            case = [*overrides, f"run.prune_pairs={str(prune).lower()}"]
+            best: dict[str, dict[str, float]] = {}
+            for _ in range(rounds):
+                for label, tree in trees.items():
+                    r = _single_in(tree, case)
+                    ratio = r["wall_s"] / r["step_s"]
+                    if label not in best or ratio < best[label]["wall_s"] / best[label]["step_s"]:
+                        best[label] = r
+            print(f"Table 5 {name}, {'reachable pairs' if prune else 'every staged pair'}:")
+            for label in trees:
+                print(f"  {label:24s} {_line(best[label])}")
+
+
 def sweep(depth: float) -> None:
     grid = {
         "controller.r_over_h": [0, 0.6, 1, 1.5, 2],
@@ -124,9 +174,21 @@ def main() -> None:
         help="insertion depth of the sweep runs (shorter = faster bench)",
     )
     parser.add_argument("--jam", type=int, metavar="N", help="also the jam study's first N draws")
+    parser.add_argument(
+        "--against", type=Path, metavar="TREE", help="single runs against another worktree"
+    )
+    parser.add_argument("--no-sweep", action="store_true", help="leave out the sweep")
+    parser.add_argument("--single-json", help=argparse.SUPPRESS)
     args = parser.parse_args()
-    single_runs(args.rounds)
-    sweep(args.sweep_depth_mm)
+    if args.single_json is not None:
+        print(json.dumps(_single(json.loads(args.single_json))))
+        return
+    if args.against is not None:
+        against(args.against.resolve(), args.rounds)
+    else:
+        single_runs(args.rounds)
+    if not args.no_sweep:
+        sweep(args.sweep_depth_mm)
     if args.jam:
         jam(args.jam)
 
