@@ -270,6 +270,8 @@ class PairReach:
         `horizon_s` at its present velocity. Keeps the pose and the budgets for `outran`: the
         smallest bounds of the candidates left out."""
         tip, axis = data.site_xpos[self.tip_site], data.site_xmat[self.tip_site][2::3]
+        if data is not self._data:  # the views `moved` and `outran_full` read
+            self._data, self._pos, self._z = data, tip, axis
         across, axial, span = self.gaps(tip, axis)
         # A pair makes contacts from its margin on: its distance to a contact is that much less.
         across, axial = across - self.margin_m, axial - self.margin_m
@@ -323,3 +325,24 @@ class PairReach:
         (at 1: it may have come within reach of a pair left out)."""
         across, along = self.moved(data)
         return across >= fraction * self.budget_across_m or along >= fraction * self.budget_along_m
+
+    def outran_full(self, data: mujoco.MjData) -> bool:
+        """`outran(data)` (a fraction of 1) with `moved`'s arithmetic inlined, operation for
+        operation (the same floats) and without its calls: the stepper's guard runs it every
+        millisecond of simulated time."""
+        if data is not self._data:
+            return self.outran(data)
+        x, y, z = self._pos.tolist()
+        u, v, w = self._z.tolist()
+        x0, y0, z0, u0, v0, w0 = self._pose0
+        ax, ay, az = self._hole_axis
+        dx, dy, dz = x - x0, y - y0, z - z0
+        along = abs(dx * ax + dy * ay + dz * az)
+        tilt = math.sqrt((u - u0) ** 2 + (v - v0) ** 2 + (w - w0) ** 2)
+        return (
+            math.sqrt(max(0.0, dx * dx + dy * dy + dz * dz - along * along))
+            + self._lever_across * tilt
+            + along * self._sin_tilt
+            >= self.budget_across_m
+            or along + self._axial_lever * tilt >= self.budget_along_m
+        )

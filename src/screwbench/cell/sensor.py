@@ -16,6 +16,7 @@ Frames and signs (the one place they are defined):
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any
 
@@ -164,6 +165,10 @@ class WrenchReader:
         self.lsb[self.lsb == 0] = 1.0  # (a channel without quantisation is not divided)
         self.noise_std = np.r_[np.full(3, config.force_noise_n), np.full(3, config.torque_noise_nm)]
         self.has_noise = bool(self.noise_std.any())
+        self._range, self._lsb = self.range.tolist(), self.lsb.tolist()
+        self._noise_std = self.noise_std.tolist()
+        # counts within 2^50: the float trick rounds them, else Python's round (same result)
+        self._round = _round_half_even if np.all(self.range / self.lsb < 2.0**50) else _round0
         if config.cutoff_hz is None:
             self.alpha = 1.0
         else:
@@ -181,7 +186,9 @@ class WrenchReader:
         self.bias = c.bias + zero.normal(0.0, 1.0, 6) * sd
         self.drift = zero.normal(0.0, 1.0, 6) * rate
         self.has_bias = bool(self.bias.any() or self.drift.any())
-        self.filtered: np.ndarray | None = None
+        self._bias, self._drift = self.bias.tolist(), self.drift.tolist()
+        self.filtered = np.zeros(6)  # the filter's state (valid after the first read)
+        self._filtered: list[float] | None = None
         self.saturated = False
 
     def read(
@@ -205,23 +212,52 @@ class WrenchReader:
     ) -> np.ndarray:
         """`read` with force and torque as one 6-vector (F_x, F_y, F_z, M_x, M_y, M_z); the
         drift of the zero is taken at `time_s` since the start of the run."""
+        return np.array(self.read_floats(raw_site, R_world_site, time_s))
+
+    def read_floats(
+        self, raw_site: np.ndarray, R_world_site: np.ndarray, time_s: float = 0.0
+    ) -> list[float]:
+        """`read_raw` as a list of 6 floats: the per-channel steps on plain floats, operation
+        for operation what the array pipeline computed (the same bits; it runs every control
+        period), the two fixed linear maps as before on arrays."""
+        raw = raw_site.tolist()
         if self.has_bias:
-            raw = raw_site + self.bias + self.drift * time_s
-        else:
-            raw = np.array(raw_site, dtype=float)
+            b, d = self._bias, self._drift
+            raw = [raw[i] + b[i] + d[i] * time_s for i in range(6)]
         if self.has_noise:
-            raw += self.rng.normal(0.0, 1.0, 6) * self.noise_std
-        self.saturated = bool((np.abs(raw) > self.range).any())
+            noise, sd = self.rng.normal(0.0, 1.0, 6).tolist(), self._noise_std
+            raw = [raw[i] + noise[i] * sd[i] for i in range(6)]
+        top = self._range
+        self.saturated = any(abs(raw[i]) > top[i] for i in range(6))
         if self.saturated:
-            raw = np.minimum(np.maximum(raw, -self.range), self.range)
+            raw = [min(max(raw[i], -top[i]), top[i]) for i in range(6)]
         if self.has_lsb:  # the ADC's counts (after the noise: it quantises the noisy signal)
-            raw = np.round(raw / self.lsb) * self.lsb
-        if self.filtered is None or self.alpha == 1.0:
-            self.filtered = raw
+            rnd = self._round
+            raw = [rnd(raw[i] / lsb) * lsb for i, lsb in enumerate(self._lsb)]
+        f = self._filtered
+        if f is None or self.alpha == 1.0:
+            f = raw
         else:
-            self.filtered += self.alpha * (raw - self.filtered)
+            a = self.alpha
+            f = [f[i] + a * (raw[i] - f[i]) for i in range(6)]
+        self._filtered = f
+        self.filtered[:] = f
         # wrench_env = A (filtered - rest), rest = C (R_world_site^T m g): both maps are fixed.
-        return self.A @ self.filtered - self.AC @ (R_world_site.T @ self.weight_world)
+        return (self.A @ self.filtered - self.AC @ (R_world_site.T @ self.weight_world)).tolist()
+
+
+_RINT = 6755399441055744.0  # 1.5 * 2^52: x + _RINT - _RINT rounds x half to even, |x| < 2^51
+
+
+def _round_half_even(x: float) -> float:
+    """`np.round(x)` of a float with |x| < 2^51 (or NaN), sign of zero and all: adding and
+    taking away 1.5 * 2^52 leaves no bits below the unit, rounded half to even."""
+    return math.copysign(x + _RINT - _RINT, x)
+
+
+def _round0(x: float) -> float:
+    """`np.round(x)` of any float (slower than `_round_half_even`)."""
+    return round(x, 0)
 
 
 def _skew(v: np.ndarray) -> np.ndarray:

@@ -89,8 +89,9 @@ class Stepper:
         self.step_time_s = 0.0
         self._state = np.empty(mujoco.mj_stateSize(self.model, _STATE))
         self._warnings = np.zeros_like(data.warning.number)
-        self._sensor_raw = data.sensordata[cell.force_adr : cell.force_adr + 6]
-        self._R_site = data.site_xmat[cell.ft_site].reshape(3, 3)
+        # the sensor's raw reading and the orientation of its site: views into `data`
+        self.sensor_raw = data.sensordata[cell.force_adr : cell.force_adr + 6]
+        self.R_site = data.site_xmat[cell.ft_site].reshape(3, 3)
 
     def advance(self) -> str:
         """Step one control period; why the state is unusable ("" if it is fine: checked every
@@ -119,22 +120,30 @@ class Stepper:
     def _step_pruned(self, stages) -> None:
         """One period with some staged pairs off as out of reach: in chunks of
         `REACH_CHECK_S`, and again from the period's start with every pair of the stage on
-        if the peg moved as far as the nearest switched-off pair (`cell.reach`)."""
+        if the peg moved as far as the nearest switched-off pair (`cell.reach`). The chunks'
+        loop binds what it calls to locals: it runs every millisecond of simulated time."""
         m, d = self.model, self.data
         mujoco.mj_getState(m, d, self._state, _STATE)
         self._warnings[:] = d.warning.number
-        done, chunk = 0, max(1, int(REACH_CHECK_S / self._timestep_s + 1e-9))
-        while done < self.substeps:
-            n = min(chunk, self.substeps - done)
-            self._mj_step(n)
+        substeps = self.substeps
+        chunk = max(1, int(REACH_CHECK_S / self._timestep_s + 1e-9))
+        outran = stages.reach.outran_full
+        step, clock, spent, done = mujoco.mj_step, time.perf_counter, 0.0, 0
+        while done < substeps:
+            n = min(chunk, substeps - done)
+            t0 = clock()
+            step(m, d, n)
+            spent += clock() - t0
             done += n
-            if stages.outran(d):
+            if outran(d):
+                self.step_time_s += spent
                 mujoco.mj_setState(m, d, self._state, _STATE)
                 d.warning.number[:] = self._warnings
                 stages.act_all()
                 self._mj_step(self.substeps)
                 self.repeated_periods += 1
                 return
+        self.step_time_s += spent
 
     def _substeps(self) -> int:
         """MuJoCo steps per control period at the model's current timestep (the period must
@@ -149,7 +158,7 @@ class Stepper:
 
     def wrench(self) -> np.ndarray:
         """The sensor's reading of the environment's wrench on the peg (tool frame, at the tip)."""
-        return self.reader.read_raw(self._sensor_raw, self._R_site, self.data.time)
+        return self.reader.read_raw(self.sensor_raw, self.R_site, self.data.time)
 
     def settle(self, seconds: float) -> str:
         """Step `seconds` with the set-points held (rounded to whole periods); why the state

@@ -71,9 +71,14 @@ class InsertionController:
     def __init__(self, gains: AdmittanceGains, rotation: MotionTerm | None = None) -> None:
         self.gains = gains
         self.rotation = rotation
-        self.previous_error: np.ndarray | None = None
+        self.previous_error: list[float] | None = None
         self.per_period = gains.per_period
         self.has_damping = bool(np.any(gains.damping))
+        # Plain floats of the gains for `step_floats` (it runs every control period).
+        self._per_period = self.per_period.tolist()
+        self._reference = gains.reference_wrench.tolist()
+        self._damping = gains.damping.tolist()
+        self._axial_m = gains.insertion_speed_m_s * gains.period_s  # v_a T
 
     def step(self, wrench_tool: np.ndarray, dz_m: float) -> np.ndarray:
         """Delta P (dx, dy, dz in m; dthx, dthy, dthz in rad), tool frame.
@@ -82,15 +87,21 @@ class InsertionController:
             wrench_tool: environment's wrench on the peg at the tool point (N, N m).
             dz_m: the axial increment the rotation term turns by (Eq. 42's dz_i).
         """
-        g = self.gains
-        error = wrench_tool - g.reference_wrench
-        delta = self.per_period * error  # K_e (F - F_ref) T / T_s
+        return np.array(self.step_floats(np.asarray(wrench_tool, dtype=float).tolist(), dz_m))
+
+    def step_floats(self, wrench_tool: list[float], dz_m: float) -> list[float]:
+        """`step` on plain floats (a list of 6 in, a list of 6 out): the same operations, in
+        the same order, as on arrays (it runs every control period)."""
+        ref, k = self._reference, self._per_period
+        error = [wrench_tool[i] - ref[i] for i in range(6)]
+        delta = [k[i] * error[i] for i in range(6)]  # K_e (F - F_ref) T / T_s
         if self.has_damping:  # + B_e (dF/dt) T / T_s, dF/dt from the last two periods
-            if self.previous_error is not None:
-                delta += g.damping * (error - self.previous_error) / g.step_s
+            if (previous := self.previous_error) is not None:
+                b, step_s = self._damping, self.gains.step_s
+                delta = [delta[i] + b[i] * (error[i] - previous[i]) / step_s for i in range(6)]
             self.previous_error = error
         # Axial: v_a is imposed, Eq. 41 only bounds the push (F_z below F_ref pulls back).
-        delta[2] = g.insertion_speed_m_s * g.period_s + min(delta[2], 0.0)
+        delta[2] = self._axial_m + min(delta[2], 0.0)
         if self.rotation is not None:
             delta[5] = self.rotation.rotation(dz_m)
         return delta

@@ -9,10 +9,15 @@ import numpy as np
 from screwbench.robots.kinematics import ArmKinematics
 
 _DAMPING_EYE = np.eye(6)
+_DAMPING = 1e-6  # the default damping of `joint_increment`, and its term damping^2 I
+_DAMPING_DEFAULT = _DAMPING_EYE * _DAMPING**2
 
 
 def joint_increment(
-    kinematics: ArmKinematics, q: np.ndarray, delta_p_tool: np.ndarray, damping: float = 1e-6
+    kinematics: ArmKinematics,
+    q: np.ndarray,
+    delta_p_tool: np.ndarray | list[float],
+    damping: float = _DAMPING,
 ) -> np.ndarray:
     """Joint increment that moves the tool by the twist `delta_p_tool` (tool frame).
 
@@ -21,10 +26,10 @@ def joint_increment(
     """
     J = kinematics.tool_jacobian(q, "local")
     A = J @ J.T
-    A += _DAMPING_EYE * damping**2
+    A += _DAMPING_EYE * damping**2 if damping != _DAMPING else _DAMPING_DEFAULT
     mujoco.mju_cholFactor(A, 0.0)
     y = np.empty(6)
-    mujoco.mju_cholSolve(y, A, np.ascontiguousarray(delta_p_tool, dtype=float))
+    mujoco.mju_cholSolve(y, A, np.asarray(delta_p_tool, dtype=float))
     return J.T @ y
 
 

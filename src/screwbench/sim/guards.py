@@ -20,11 +20,28 @@ class JointLimits:
         self.mid = 0.5 * (upper_rad + lower_rad)
         self.half_range = 0.5 * (upper_rad - lower_rad)
         self.inv_max_dq = 1.0 / (np.asarray(speed_rad_s) * period_s)
+        self._mid, self._half_range = self.mid.tolist(), self.half_range.tolist()
+        self._inv_max_dq = self.inv_max_dq.tolist()
 
     def scale_to_speed(self, dq: np.ndarray) -> np.ndarray:
         """`dq` slowed down as a whole so that no joint exceeds its speed limit."""
         over = (np.abs(dq) * self.inv_max_dq).max()
         return dq / over if over > 1.0 else dq
+
+    def scale_floats(self, dq: list[float]) -> list[float]:
+        """`scale_to_speed` on plain floats (the same operations; a NaN in `dq` leaves it
+        unscaled, as the array's max does)."""
+        inv = self._inv_max_dq
+        ratios = [abs(dq[i]) * inv[i] for i in range(len(dq))]
+        over = max(ratios)
+        if over > 1.0 and sum(ratios) == sum(ratios):  # (a NaN: no scaling, like numpy's max)
+            return [d / over for d in dq]
+        return dq
+
+    def inside(self, q_sp: list[float]) -> bool:
+        """Whether every set-point of `q_sp` is within its limits (`violation` is "")."""
+        mid, half = self._mid, self._half_range
+        return not any(abs(q_sp[i] - mid[i]) > half[i] for i in range(len(q_sp)))
 
     def violation(self, q_sp: np.ndarray, time_s: float) -> str:
         """Why `q_sp` is outside the limits ("" if it is inside)."""

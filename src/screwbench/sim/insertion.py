@@ -39,7 +39,13 @@ from screwbench.sim.result import (
     Q,
 )
 
-_TO_MM_DEG = np.r_[np.full(3, 1e3), np.full(3, np.degrees(1.0))]  # Delta P to mm and deg
+# The loop writes a row in one assignment, in this order of the columns.
+_row_order = (TIME, DEPTH, Q, WRENCH, DELTA_P, PENETRATION, CONTACT_NORMAL, GRIP_SLIP)
+assert _row_order == (0, 1, slice(2, 8), slice(8, 14), slice(14, 20), 20, 21, 22)
+assert len(COLUMNS) == 23
+
+_TO_MM_DEG = np.r_[np.full(3, 1e3), np.full(3, np.degrees(1.0))].tolist()  # Delta P: mm, deg
+_NO_DELTA_P = (0.0,) * 6  # the row of a period that ends before the controller's step
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -132,47 +138,64 @@ class _Loop:
         self.dz_command = gains.insertion_speed_m_s * self.period
         self.table = np.zeros((int(self.max_time / self.period), len(COLUMNS)))
         self.rows = 0
+        self.q_sp = cell.q_home.copy()  # the joint set-point (Pinocchio reads it)
+        self._q_sp = self.q_sp.tolist()
+        self.hole_origin = cell.T_world_hole[:3, 3].tolist()
+        self.hole_axis = cell.T_world_hole[:3, 2].tolist()
 
     def run(self, progress: Callable[[float], None] | None) -> tuple[str, str]:
-        """Step until a guard or the target ends the run; returns (status, reason)."""
+        """Step until a guard or the target ends the run; returns (status, reason).
+
+        The hot path of every run: the per-period arithmetic is on plain floats (a numpy call
+        on a 3- or 6-vector costs more than the arithmetic), in the order and with the
+        operations the array code had (the tables are bit-identical to it), and each row of
+        the table is written in one assignment."""
         cell, data, table, limits = self.cell, self.data, self.table, self.limits
         stepper, target = self.stepper, limits.target_depth_m
-        q_sp = cell.q_home.copy()
+        reader, sensor_raw, R_site = self.reader, stepper.sensor_raw, stepper.R_site
+        read, advance, jam = reader.read_floats, stepper.advance, self.jam
+        depths = table[:, DEPTH]
         # Persistent views into MjData (MuJoCo never reallocates them): attribute lookups cost
         # about a microsecond each.
         q_view = data.qpos[:6]  # the arm comes first (Cell checks)
         tool_pos, tool_z = data.site_xpos[cell.tool_site], data.site_xmat[cell.tool_site][2::3]
-        p_prev = tool_pos.copy()
+        tip_pos = data.site_xpos[cell.peg_tip_site]
+        (ox, oy, oz), (ax, ay, az) = self.hole_origin, self.hole_axis
+        px, py, pz = tool_pos.tolist()
         for k in range(len(table)):
-            if reason := stepper.advance():
+            if reason := advance():
                 return "aborted", reason
-            wrench = stepper.wrench()
+            wrench = read(sensor_raw, R_site, data.time)
             # Measured insertion increment along the tool axis (MuJoCo's tool site is the same
             # forward kinematics as Pinocchio's, to 1e-15 m).
-            p_tool = tool_pos.copy()
-            dz_measured = float((p_tool - p_prev) @ tool_z)
-            p_prev = p_tool
-            depth = cell.depth_m(data)
-            row = table[k]
-            row[TIME], row[DEPTH], row[Q], row[WRENCH] = data.time, depth * 1e3, q_view, wrench
+            x, y, z = tool_pos.tolist()
+            zx, zy, zz = tool_z.tolist()
+            dz_measured = (x - px) * zx + (y - py) * zy + (z - pz) * zz
+            px, py, pz = x, y, z
+            tx, ty, tz = tip_pos.tolist()
+            depth = (tx - ox) * ax + (ty - oy) * ay + (tz - oz) * az  # `Cell.depth_m`
+            head = [data.time, depth * 1e3, *q_view.tolist(), *wrench]
+            tail = [0.0, 0.0, math.degrees(cell.grip_slip_rad(data))]
             if data.ncon:
-                row[PENETRATION] = 1e3 * (data.contact.includemargin - data.contact.dist).max()
-                rows_n = data.contact.efc_address  # the first row of a contact is its normal
-                row[CONTACT_NORMAL] = data.efc_force[rows_n[rows_n >= 0]].sum()
-            row[GRIP_SLIP] = math.degrees(cell.grip_slip_rad(data))
+                contact = data.contact
+                tail[0] = 1e3 * (contact.includemargin - contact.dist).max()
+                rows_n = contact.efc_address  # the first row of a contact is its normal
+                tail[1] = data.efc_force[rows_n[rows_n >= 0]].sum()
             self.rows = k + 1
-            if self.reader.saturated:
+            if reader.saturated:
+                table[k] = [*head, *_NO_DELTA_P, *tail]
                 return "aborted", (
                     f"protective stop: wrench {np.round(wrench, 1).tolist()} reached the sensor "
                     f"range at depth {depth * 1e3:.2f} mm"
                 )
-            q_sp, reason = self._next_set_point(q_sp, wrench, dz_measured, depth, row)
+            delta_p, reason = self._next_set_point(wrench, dz_measured, depth)
+            table[k] = [*head, *[delta_p[i] * _TO_MM_DEG[i] for i in range(6)], *tail]
             if reason:
                 return "aborted", reason
-            cell.set_joint_targets(data, q_sp)
+            cell.set_joint_targets(data, self.q_sp)
             if depth >= target:
                 return "inserted", f"reached {target * 1e3:g} mm"
-            if reason := self.jam.reason(k, table[:, DEPTH], wrench[2]):
+            if reason := jam.reason(k, depths, wrench[2]):
                 return self._stalled(depth, reason)
             if progress is not None and k % 250 == 0:
                 progress(max(0.0, (depth - self.start_depth) / (target - self.start_depth)))
@@ -187,15 +210,20 @@ class _Loop:
         return "jammed", reason
 
     def _next_set_point(
-        self, q_sp: np.ndarray, wrench: np.ndarray, dz_measured: float, depth: float, row
-    ) -> tuple[np.ndarray, str]:
-        """Eq. 41 (+ the rotation term) -> Delta P (recorded in `row`) -> joint set-point."""
+        self, wrench: list[float], dz_measured: float, depth: float
+    ) -> tuple[list[float], str]:
+        """Eq. 41 (+ the rotation term) -> Delta P -> the joint set-point `q_sp`; returns
+        Delta P and why the set-point is outside the limits ("" if it is inside)."""
         limits = self.limits
         dz = self.dz_command if limits.programmed_increment else dz_measured
-        delta_p = self.controller.step(
+        delta_p = self.controller.step_floats(
             wrench, dz if depth >= limits.rotation_start_depth_m else 0.0
         )
-        row[DELTA_P] = delta_p * _TO_MM_DEG
-        dq = self.joint_limits.scale_to_speed(joint_increment(self.cell.kinematics, q_sp, delta_p))
-        q_sp = q_sp + dq
-        return q_sp, self.joint_limits.violation(q_sp, self.data.time)
+        dq = joint_increment(self.cell.kinematics, self.q_sp, delta_p).tolist()
+        dq = self.joint_limits.scale_floats(dq)
+        q = self._q_sp
+        q = self._q_sp = [q[i] + dq[i] for i in range(6)]
+        self.q_sp[:] = q
+        if self.joint_limits.inside(q):
+            return delta_p, ""
+        return delta_p, self.joint_limits.violation(self.q_sp, self.data.time)
