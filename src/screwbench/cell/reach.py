@@ -246,7 +246,11 @@ class PairReach:
             b.band_lo_m - (z0 + self._hi * dz + spread), z0 + self._lo * dz - spread - b.band_hi_m
         )
         axial = np.where(in_band, np.inf, apart)
-        span = float(np.abs(np.r_[t_lo[in_band], t_hi[in_band]]).max()) if in_band.any() else 0.0
+        span = (
+            float(np.abs(np.concatenate((t_lo[in_band], t_hi[in_band]))).max())
+            if in_band.any()
+            else 0.0
+        )
         if len(self._ball_at):  # a ball (a capsule's end) of radius rb: in band within rb
             z, rb = z0 + self._ball_at * dz, self._ball_r
             apart = np.maximum(b.band_lo_m - (z + rb), z - rb - b.band_hi_m)
@@ -270,7 +274,7 @@ class PairReach:
         `horizon_s` at its present velocity. Keeps the pose and the budgets for `outran`: the
         smallest bounds of the candidates left out."""
         tip, axis = data.site_xpos[self.tip_site], data.site_xmat[self.tip_site][2::3]
-        if data is not self._data:  # the views `moved` and `outran_full` read
+        if data is not self._data:  # the views `outran` reads
             self._data, self._pos, self._z = data, tip, axis
         across, axial, span = self.gaps(tip, axis)
         # A pair makes contacts from its margin on: its distance to a contact is that much less.
@@ -283,10 +287,15 @@ class PairReach:
         )
         # Across the bore only motion across its axis closes a gap, and a spin about the peg's
         # own axis does not move its core; out of band, motion along the axis.
-        v, w = self._velocity[3:], self._velocity[:3]
-        v_along = float(v @ self.axis)
-        tilting = float(np.linalg.norm(w - (w @ axis) * axis))
-        v_across = math.sqrt(max(0.0, float(v @ v) - v_along * v_along))
+        # (plain floats, the operations of the 3-vector products they replace)
+        w0, w1, w2, v0, v1, v2 = self._velocity.tolist()
+        a0, a1, a2 = self._hole_axis
+        u0, u1, u2 = axis.tolist()
+        v_along = v0 * a0 + v1 * a1 + v2 * a2
+        w_axial = w0 * u0 + w1 * u1 + w2 * u2
+        e0, e1, e2 = w0 - w_axial * u0, w1 - w_axial * u1, w2 - w_axial * u2
+        tilting = math.sqrt(e0 * e0 + e1 * e1 + e2 * e2)
+        v_across = math.sqrt(max(0.0, (v0 * v0 + v1 * v1 + v2 * v2) - v_along * v_along))
         scale = MOTION_SAFETY * horizon_s
         near = candidates & (
             (across < TAU_FLOOR_M + scale * (v_across + span * tilting))
@@ -322,16 +331,13 @@ class PairReach:
 
     def outran(self, data: mujoco.MjData, fraction: float = 1.0) -> bool:
         """Whether the peg in `data` has moved `fraction` of a budget since the last `select`
-        (at 1: it may have come within reach of a pair left out)."""
-        across, along = self.moved(data)
-        return across >= fraction * self.budget_across_m or along >= fraction * self.budget_along_m
-
-    def outran_full(self, data: mujoco.MjData) -> bool:
-        """`outran(data)` (a fraction of 1) with `moved`'s arithmetic inlined, operation for
-        operation (the same floats) and without its calls: the stepper's guard runs it every
-        millisecond of simulated time."""
+        (at 1: it may have come within reach of a pair left out). `moved`'s arithmetic
+        inlined, operation for operation (the same floats), without its calls: the stepper's
+        guard runs it every millisecond of simulated time."""
         if data is not self._data:
-            return self.outran(data)
+            self._data = data
+            self._pos = data.site_xpos[self.tip_site]
+            self._z = data.site_xmat[self.tip_site][2::3]
         x, y, z = self._pos.tolist()
         u, v, w = self._z.tolist()
         x0, y0, z0, u0, v0, w0 = self._pose0
@@ -343,6 +349,6 @@ class PairReach:
             math.sqrt(max(0.0, dx * dx + dy * dy + dz * dz - along * along))
             + self._lever_across * tilt
             + along * self._sin_tilt
-            >= self.budget_across_m
-            or along + self._axial_lever * tilt >= self.budget_along_m
+            >= fraction * self.budget_across_m
+            or along + self._axial_lever * tilt >= fraction * self.budget_along_m
         )

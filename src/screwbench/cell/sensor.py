@@ -187,6 +187,7 @@ class WrenchReader:
         self.drift = zero.normal(0.0, 1.0, 6) * rate
         self.has_bias = bool(self.bias.any() or self.drift.any())
         self._bias, self._drift = self.bias.tolist(), self.drift.tolist()
+        self._noise: list[list[float]] = []  # drawn ahead, taken from the end (`_next_noise`)
         self.filtered = np.zeros(6)  # the filter's state (valid after the first read)
         self._filtered: list[float] | None = None
         self.saturated = False
@@ -225,7 +226,7 @@ class WrenchReader:
             b, d = self._bias, self._drift
             raw = [raw[i] + b[i] + d[i] * time_s for i in range(6)]
         if self.has_noise:
-            noise, sd = self.rng.normal(0.0, 1.0, 6).tolist(), self._noise_std
+            noise, sd = self._next_noise(), self._noise_std
             raw = [raw[i] + noise[i] * sd[i] for i in range(6)]
         top = self._range
         self.saturated = any(abs(raw[i]) > top[i] for i in range(6))
@@ -245,7 +246,16 @@ class WrenchReader:
         # wrench_env = A (filtered - rest), rest = C (R_world_site^T m g): both maps are fixed.
         return (self.A @ self.filtered - self.AC @ (R_world_site.T @ self.weight_world)).tolist()
 
+    def _next_noise(self) -> list[float]:
+        """The next sample's standard normal draw of each channel: the draws of
+        `rng.normal(0, 1, 6)` read after read, drawn `NOISE_AHEAD` reads at a time (the
+        generator's stream is the same either way; one call per read cost ~4 us)."""
+        if not self._noise:
+            self._noise = self.rng.normal(0.0, 1.0, (NOISE_AHEAD, 6)).tolist()[::-1]
+        return self._noise.pop()
 
+
+NOISE_AHEAD = 256  # sensor reads whose noise is drawn at once
 _RINT = 6755399441055744.0  # 1.5 * 2^52: x + _RINT - _RINT rounds x half to even, |x| < 2^51
 
 

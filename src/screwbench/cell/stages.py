@@ -122,7 +122,7 @@ class PairSwitch:
         selection stays valid while the peg is well within its budget (`outran` catches the
         rest); it is made afresh for `new` candidates, past half the budget, or every
         `RESELECT_PERIODS` to drop pairs the peg has left behind."""
-        if horizon_s is None or self.reach is None or not candidates.any():
+        if horizon_s is None or self.reach is None or not self._any(candidates):
             self._candidates, self.pruned = candidates, False
             self._write(candidates)
             return
@@ -137,6 +137,10 @@ class PairSwitch:
             self._candidates, self.pruned = candidates, bool((candidates & ~acting).any())
             self._periods = 0
             self._write(acting)
+
+    def _any(self, candidates: np.ndarray) -> bool:
+        """Whether any pair is a candidate (a subclass with fixed masks may cache it)."""
+        return bool(candidates.any())
 
     def outran(self, data: mujoco.MjData) -> bool:
         """Whether the peg in `data` may have come within reach of a pair switched off at the
@@ -187,6 +191,8 @@ class ContactStages(PairSwitch):
         self.hole_origin, self.hole_axis = T_world_hole[:3, 3].copy(), T_world_hole[:3, 2].copy()
         self._origin, self._axis = self.hole_origin.tolist(), self.hole_axis.tolist()
         self._masks: dict[tuple[bool, bool, bool], np.ndarray] = {}
+        self._mask_any: dict[int, bool] = {}  # by id of a mask of `_masks`: whether any acts
+        self._views: tuple[mujoco.MjData, np.ndarray, np.ndarray] | None = None
 
     def stage(
         self, depth_m: float, cos_tilt: float, rim_offset_m: float = 0.0
@@ -213,10 +219,12 @@ class ContactStages(PairSwitch):
         """Switch the pairs for the peg's pose in `data` (after mj_forward / mj_step): the
         stage's groups, and with `horizon_s` (the time until the next call) within them only
         the pairs the peg can reach before then (`cell.reach`)."""
-        # Plain floats: this runs every control period.
-        m = data.site_xmat[self.tip_site].tolist()
-        u = (m[2], m[5], m[8])  # the peg's axis, pointing into the hole
-        p = data.site_xpos[self.tip_site].tolist()
+        # Plain floats on persistent views: this runs every control period.
+        if self._views is None or self._views[0] is not data:
+            site = self.tip_site
+            self._views = (data, data.site_xmat[site][2::3], data.site_xpos[site])
+        u = self._views[1].tolist()  # the peg's axis, pointing into the hole
+        p = self._views[2].tolist()
         o, a, h = self._origin, self._axis, self.geometry.rim_above_tip_m
         rim = [p[i] - h * u[i] - o[i] for i in range(3)]
         depth = rim[0] * a[0] + rim[1] * a[1] + rim[2] * a[2]
@@ -232,4 +240,9 @@ class ContactStages(PairSwitch):
         if (mask := self._masks.get(key)) is None:
             mask = self._masks[key] = np.asarray(key)[self._group_of]
             mask.flags.writeable = False
+            self._mask_any[id(mask)] = bool(mask.any())
         return mask
+
+    def _any(self, candidates: np.ndarray) -> bool:
+        known = self._mask_any.get(id(candidates))
+        return bool(candidates.any()) if known is None else known

@@ -80,6 +80,7 @@ class Stepper:
         reader: WrenchReader | None = None,
     ) -> None:
         self.cell, self.data, self.model = cell, data, cell.model
+        self._opt = cell.model.opt  # (a view of the model's options: one lookup fewer)
         self.period_s = period_s
         self._timestep_s = 0.0
         self.substeps = self._substeps()
@@ -88,7 +89,8 @@ class Stepper:
         self.repeated_periods = 0  # stepped again: the peg outran the pruned pairs' reach
         self.step_time_s = 0.0
         self._state = np.empty(mujoco.mj_stateSize(self.model, _STATE))
-        self._warnings = np.zeros_like(data.warning.number)
+        self._warning_number = data.warning.number  # a view into `data`
+        self._warnings = np.zeros_like(self._warning_number)
         # the sensor's raw reading and the orientation of its site: views into `data`
         self.sensor_raw = data.sensordata[cell.force_adr : cell.force_adr + 6]
         self.R_site = data.site_xmat[cell.ft_site].reshape(3, 3)
@@ -96,7 +98,7 @@ class Stepper:
     def advance(self) -> str:
         """Step one control period; why the state is unusable ("" if it is fine: checked every
         `HEALTH_EVERY` periods, from the first)."""
-        if self.model.opt.timestep != self._timestep_s:  # a stage set a finer or coarser step
+        if self._opt.timestep != self._timestep_s:  # a stage set a finer or coarser step
             self.substeps = self._substeps()
         stages = self.cell.stages
         if stages is not None and stages.pruned:
@@ -124,10 +126,10 @@ class Stepper:
         loop binds what it calls to locals: it runs every millisecond of simulated time."""
         m, d = self.model, self.data
         mujoco.mj_getState(m, d, self._state, _STATE)
-        self._warnings[:] = d.warning.number
+        self._warnings[:] = self._warning_number
         substeps = self.substeps
         chunk = max(1, int(REACH_CHECK_S / self._timestep_s + 1e-9))
-        outran = stages.reach.outran_full
+        outran = stages.reach.outran
         step, clock, spent, done = mujoco.mj_step, time.perf_counter, 0.0, 0
         while done < substeps:
             n = min(chunk, substeps - done)
@@ -138,7 +140,7 @@ class Stepper:
             if outran(d):
                 self.step_time_s += spent
                 mujoco.mj_setState(m, d, self._state, _STATE)
-                d.warning.number[:] = self._warnings
+                self._warning_number[:] = self._warnings
                 stages.act_all()
                 self._mj_step(self.substeps)
                 self.repeated_periods += 1
