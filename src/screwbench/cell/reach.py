@@ -39,7 +39,7 @@ the tables.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import mujoco
@@ -328,6 +328,33 @@ class PairReach:
             across + self._lever_across * tilt + along * self._sin_tilt,
             along + self._axial_lever * tilt,
         )
+
+    def guard(self, data: mujoco.MjData) -> Callable[[], bool]:
+        """`outran(data)` (a fraction of 1) as a function of no arguments with the pose and
+        budgets of the last `select` bound to it: the stepper calls it after every chunk of a
+        period (`stepping.REACH_CHECK_S`), the arithmetic is `outran`'s."""
+        pos, zaxis = data.site_xpos[self.tip_site], data.site_xmat[self.tip_site][2::3]
+        x0, y0, z0, u0, v0, w0 = self._pose0
+        ax, ay, az = self._hole_axis
+        lever_across, sin_tilt, lever_along = self._lever_across, self._sin_tilt, self._axial_lever
+        budget_across, budget_along = 1.0 * self.budget_across_m, 1.0 * self.budget_along_m
+        sqrt = math.sqrt
+
+        def outran() -> bool:
+            x, y, z = pos.tolist()
+            u, v, w = zaxis.tolist()
+            dx, dy, dz = x - x0, y - y0, z - z0
+            along = abs(dx * ax + dy * ay + dz * az)
+            tilt = sqrt((u - u0) ** 2 + (v - v0) ** 2 + (w - w0) ** 2)
+            return (
+                sqrt(max(0.0, dx * dx + dy * dy + dz * dz - along * along))
+                + lever_across * tilt
+                + along * sin_tilt
+                >= budget_across
+                or along + lever_along * tilt >= budget_along
+            )
+
+        return outran
 
     def outran(self, data: mujoco.MjData, fraction: float = 1.0) -> bool:
         """Whether the peg in `data` has moved `fraction` of a budget since the last `select`

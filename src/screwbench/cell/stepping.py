@@ -129,7 +129,7 @@ class Stepper:
         self._warnings[:] = self._warning_number
         substeps = self.substeps
         chunk = max(1, int(REACH_CHECK_S / self._timestep_s + 1e-9))
-        outran = stages.reach.outran
+        outran = stages.reach.guard(d)
         step, clock, spent, done = mujoco.mj_step, time.perf_counter, 0.0, 0
         while done < substeps:
             n = min(chunk, substeps - done)
@@ -137,7 +137,7 @@ class Stepper:
             step(m, d, n)
             spent += clock() - t0
             done += n
-            if outran(d):
+            if outran():
                 self.step_time_s += spent
                 mujoco.mj_setState(m, d, self._state, _STATE)
                 self._warning_number[:] = self._warnings
