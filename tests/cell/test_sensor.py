@@ -141,6 +141,13 @@ def test_quantisation_rounds_each_channel_to_its_step():
     np.testing.assert_allclose(wrench[3:], [-0.0029, 0.0, 0.0029], atol=1e-12)
 
 
+def test_a_channel_of_step_zero_is_not_quantised_when_the_others_are():
+    reader = _reader(force_lsb_n=0.032, torque_lsb_nm=0.0)
+    wrench = reader.read(np.array([0.05, 0.0, 0.0]), np.array([0.0123, -0.4567, 0.0]), np.eye(3))
+    np.testing.assert_allclose(wrench[0], -0.064, atol=1e-12)  # two counts of 0.032
+    np.testing.assert_allclose(wrench[3:5], [-0.0123, 0.4567], atol=1e-12)  # as they are
+
+
 def test_bias_and_drift_are_drawn_per_run_and_grow_linearly():
     a = _reader(bias_sd_n=0.03, drift_sd_n_s=0.002, seed=3)
     b = _reader(bias_sd_n=0.03, drift_sd_n_s=0.002, seed=3)

@@ -162,6 +162,7 @@ class WrenchReader:
         self.range = np.r_[np.full(3, config.force_range_n), np.full(3, config.torque_range_nm)]
         self.lsb = np.r_[np.full(3, config.force_lsb_n), np.full(3, config.torque_lsb_nm)]
         self.has_lsb = bool(self.lsb.any())
+        self._quantised = (self.lsb > 0).tolist()  # a channel of step 0 is read as it is
         self.lsb[self.lsb == 0] = 1.0  # (a channel without quantisation is not divided)
         self.noise_std = np.r_[np.full(3, config.force_noise_n), np.full(3, config.torque_noise_nm)]
         self.has_noise = bool(self.noise_std.any())
@@ -234,7 +235,10 @@ class WrenchReader:
             raw = [min(max(raw[i], -top[i]), top[i]) for i in range(6)]
         if self.has_lsb:  # the ADC's counts (after the noise: it quantises the noisy signal)
             rnd = self._round
-            raw = [rnd(raw[i] / lsb) * lsb for i, lsb in enumerate(self._lsb)]
+            raw = [
+                rnd(raw[i] / lsb) * lsb if quantised else raw[i]
+                for i, (lsb, quantised) in enumerate(zip(self._lsb, self._quantised, strict=True))
+            ]
         f = self._filtered
         if f is None or self.alpha == 1.0:
             f = raw
