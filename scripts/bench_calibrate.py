@@ -10,7 +10,8 @@
    (mean +- t(n - 1) sd sqrt(1 + 1 / n): the draws' mean and sd are estimates from n runs)?
 3. With `--goal`: a four-key fit from four logs (linear, r/h 0.6, 1, 2) of the first set, timed.
 
-    python scripts/bench_calibrate.py [--sets 3] [--repeats 8] [--depth-mm 16] [--goal] [--out DIR]
+    python scripts/bench_calibrate.py [--sets 3] [--repeats 8] [--depth-mm 16] [--step-ms 0.25]
+        [--goal] [--out DIR]
 """
 
 from __future__ import annotations
@@ -38,15 +39,24 @@ SETS = (  # friction, tilt deg, azimuth deg, z force bias N: inside Table 5's dr
 KEYS = ("cell.friction", "misalignment.hole_tilt_deg", "misalignment.hole_tilt_azimuth_deg")
 BIAS = "sensor.bias_n[2]"
 LINEAR = ["controller.strategy=linear"]
+# Every run of the validation (the logs, the fits, the predictions) steps at 0.25 ms: at the
+# scenario's 0.5 ms the screw runs of these cells leave the model's validity (`sim.validity`,
+# measured: the r/h 2 logs of sets 0 and 2 press 23 and 36 um into the 20 um clearance's wall,
+# the goal's r/h 1 log 4.65 um against a 2 um limit); at 0.25 ms the r/h 2 logs of all three
+# sets are valid. `--step-ms` sets it.
+STEP_MS = 0.25
 
 
 def screw(r_over_h: float) -> list[str]:
     return ["controller.strategy=screw", f"controller.r_over_h={r_over_h}"]
 
 
-def hidden_cell(values: tuple[float, float, float, float], depth_mm: float) -> list[str]:
+def hidden_cell(
+    values: tuple[float, float, float, float], depth_mm: float, step_ms: float = STEP_MS
+) -> list[str]:
     mu, tilt, azimuth, bias = values
     return [
+        *numerics(step_ms),
         f"cell.friction={mu}",
         f"misalignment.hole_tilt_deg={tilt}",
         f"misalignment.hole_tilt_azimuth_deg={azimuth}",
@@ -59,9 +69,21 @@ def hidden_cell(values: tuple[float, float, float, float], depth_mm: float) -> l
     ]
 
 
-def fit(logs: list[Path], out: Path) -> tuple[Calibration, float]:
+def numerics(step_ms: float) -> list[str]:
+    """The time step of every run (the mouth's finer step kept where it is finer)."""
+    return [f"run.timestep_ms={step_ms}", f"run.mouth_timestep_ms={min(step_ms, 0.125)}"]
+
+
+def fit(logs: list[Path], out: Path, step_ms: float = STEP_MS) -> tuple[Calibration, float]:
     started = time.perf_counter()
-    cal = calibrate(SCENARIO, logs, fit=[*KEYS, BIAS], out=out, progress=lambda line: None)
+    cal = calibrate(
+        SCENARIO,
+        logs,
+        fit=[*KEYS, BIAS],
+        fixed=numerics(step_ms),
+        out=out,
+        progress=lambda line: None,
+    )
     write_calibration(cal, out)
     return cal, time.perf_counter() - started
 
@@ -78,16 +100,17 @@ def validate(
     *,
     depth_mm: float,
     repeats: int,
+    step_ms: float = STEP_MS,
 ) -> dict[str, object]:
     """One hidden set: its logs, the fit, the held-out prediction (module docstring, 1-2)."""
     window = (depth_mm - 6.0, depth_mm)
-    cell = hidden_cell(values, depth_mm)
+    cell = hidden_cell(values, depth_mm, step_ms)
     logs = [
         synthesize_log(SCENARIO, folder / "linear.csv", cell + LINEAR, seed=10 * s + 1),
         synthesize_log(SCENARIO, folder / "screw1.csv", cell + screw(1), seed=10 * s + 2),
     ]
     held_out = synthesize_log(SCENARIO, folder / "screw2.csv", cell + screw(2), seed=10 * s + 3)
-    cal, wall = fit(logs, folder / "fit")
+    cal, wall = fit(logs, folder / "fit", step_ms)
     keys = fitted_keys(cal, values)  # the hidden sets give the first four keys
     log = read_log(held_out)
     measured = mean_fz(log.wrench[:, 2], log.depth_mm, window)
@@ -98,6 +121,7 @@ def validate(
             folder / "fit" / "calibrated.yaml",
             [
                 *screw(2),
+                *numerics(step_ms),
                 f"run.seed={seed}",
                 f"run.depth_mm={depth_mm}",
                 f"run.window_mm=[1, {depth_mm}]",
@@ -121,6 +145,7 @@ def validate(
         "held_out": (measured, mean, band, 2 * sd),
         "held_out_inside": abs(measured - mean) <= band,
         "invalid": invalid,
+        "outside": list(cal.outside_validity),
         "draws": len(predicted),
     }
 
@@ -131,11 +156,17 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=8)
     parser.add_argument("--depth-mm", type=float, default=16.0)
     parser.add_argument("--goal", action="store_true")
+    parser.add_argument("--step-ms", type=float, default=STEP_MS)
     parser.add_argument("--out", type=Path, default=Path("runs/bench_calibrate"))
     args = parser.parse_args()
     for s, values in enumerate(SETS[: args.sets]):
         result = validate(
-            values, s, args.out / f"set{s}", depth_mm=args.depth_mm, repeats=args.repeats
+            values,
+            s,
+            args.out / f"set{s}",
+            depth_mm=args.depth_mm,
+            repeats=args.repeats,
+            step_ms=args.step_ms,
         )
         print(
             f"set {s}: hidden {values}; {result['runs']} runs, {result['iterations']} "
@@ -150,16 +181,18 @@ def main() -> None:
             f"{result['draws']} valid draws; 2 sd: {two_sd:.2f}): "
             f"{inside}"
         )
+        for reason in cast(list[str], result["outside"]):
+            print(f"  a fitted value's run outside the model's validity: {reason}")
         for reason in cast(list[str], result["invalid"]):
             print(f"  a held-out draw outside the model's validity (left out): {reason}")
     if args.goal:
-        cell = hidden_cell(SETS[0], args.depth_mm)
+        cell = hidden_cell(SETS[0], args.depth_mm, args.step_ms)
         folder = args.out / "goal"
         logs = [
             synthesize_log(SCENARIO, folder / f"log{i}.csv", cell + strategy, seed=100 + i)
             for i, strategy in enumerate([LINEAR, screw(0.6), screw(1), screw(2)])
         ]
-        cal, wall = fit(logs, folder / "fit")
+        cal, wall = fit(logs, folder / "fit", args.step_ms)
         print(
             f"goal: {len(cal.keys)} keys from {len(logs)} logs: {wall:.0f} s, "
             f"{cal.evaluations} runs, {cal.iterations} iterations ({cal.refreshes} "

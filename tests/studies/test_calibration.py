@@ -267,17 +267,13 @@ def test_a_hidden_friction_is_recovered_and_the_anisotropy_flagged_from_a_linear
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(
-    strict=True,
-    reason="issue 23 open: one of the three sets stops 0.37 deg of azimuth away with every "
-    "interval missing; 7 of 12 intervals cover (docs/calibration.md, Validation)",
-)
 def test_hidden_sets_are_recovered_and_a_held_out_setting_predicted(tmp_path):
-    """Issue 23's validation (scripts/bench_calibrate.py prints the same): for three hidden
-    sets (friction, tilt, azimuth, a z force bias), logs of linear and screw r/h 1 insertion
-    written with the sensor's noise, per-log zero and drift: every determined key's interval
-    covers its hidden value, friction within 5 % and angles within 0.03 deg; a held-out screw
-    r/h 2 log's mean F_z lies within 2 sd of the calibrated scenario's r/h 2 runs."""
+    """Issue 23's validation (scripts/bench_calibrate.py prints the same; ~13 min on 2 cores):
+    for three hidden sets (friction, tilt, azimuth, a z force bias), logs of linear and screw
+    r/h 1 insertion written with the sensor's noise, per-log zero and drift, every run at
+    0.25 ms: every determined key's interval covers its hidden value, friction within 5 % and
+    angles within 0.03 deg; a held-out screw r/h 2 log's mean F_z lies inside the 95 %
+    prediction interval of the calibrated scenario's r/h 2 runs."""
     import importlib.util
 
     spec = importlib.util.spec_from_file_location(
@@ -296,6 +292,7 @@ def test_hidden_sets_are_recovered_and_a_held_out_setting_predicted(tmp_path):
             elif key == "cell.friction":
                 assert abs(fitted - truth) <= 0.05 * truth, (s, key, truth, fitted)
         assert result["held_out_inside"], (s, result["held_out"])
+        assert not result["outside"] and not result["invalid"], (s, result)
 
 
 def test_a_fit_whose_runs_are_outside_the_models_validity_says_so(tmp_path):
