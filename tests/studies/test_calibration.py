@@ -131,7 +131,7 @@ def test_intervals_cover_per_log_offsets_that_only_a_few_runs_measure():
         columns = (runs - runs.mean(axis=1, keepdims=True)) / np.sqrt(3.0)
         found = intervals(design, y - design @ fitted, sequences, columns)
         hits += np.abs(fitted - truth) <= found.half_width
-    assert hits[0] / 400 >= 0.93, hits / 400
+    assert 0.93 <= hits[0] / 400 <= 0.99, hits / 400
 
     # Residuals of zero: the variance is the columns' alone, and its t has their 3 degrees of
     # freedom (the closed form: t_0.975(3) times the shift's standard deviation).
@@ -285,8 +285,8 @@ def test_hidden_sets_are_recovered_and_a_held_out_setting_predicted(tmp_path):
     for s, values in enumerate(bench.SETS):
         result = bench.validate(values, s, tmp_path / f"set{s}", depth_mm=16.0, repeats=8)
         for key, truth, fitted, (lo, hi), determined in result["keys"]:
-            if determined:
-                assert lo <= truth <= hi, (s, key, truth, fitted, lo, hi)
+            assert determined, (s, key, lo, hi)  # two logs determine all four keys
+            assert lo <= truth <= hi, (s, key, truth, fitted, lo, hi)
             if key.endswith("_deg"):
                 assert abs(fitted - truth) <= 0.03, (s, key, truth, fitted)
             elif key == "cell.friction":
@@ -312,9 +312,61 @@ def test_a_fit_whose_runs_are_outside_the_models_validity_says_so(tmp_path):
         max_evaluations=2,
     )
     assert cal.outside_validity and cal.runs_outside >= 1
+    assert cal.simulated == cal.evaluations  # a new folder: every run simulated
+    again = calibrate(
+        TABLE5,
+        [log],
+        fit=["cell.friction"],
+        out=tmp_path / "cal",
+        workers=2,
+        fixed=[*hole, *coarse],
+        max_evaluations=2,
+    )  # the same command into the same folder resumes: nothing simulated, the same fit
+    assert again.simulated == 0 and again.evaluations == cal.evaluations
+    np.testing.assert_array_equal(again.values, cal.values)
     assert all("penetration" in r and r.startswith("log3: ") for r in cal.outside_validity)
     files = write_calibration(cal, tmp_path / "cal")
     content = json.loads(files[1].read_text())
     assert content["outside_validity"] == list(cal.outside_validity)
     assert "WARNING: outside the model's validity" in files[0].read_text()
     assert "outside the model's validity" in files[2].read_text()
+
+
+def test_a_fit_whose_bore_touches_nothing_says_so_and_is_not_called_invalid(tmp_path):
+    """The log was taken in a bore tilted 0.6 deg; the fit's bore is the scenario's, untilted
+    and not fitted: its runs touch nothing in the window. That is a warning naming the log and
+    what to fit, not a run outside the model's validity (no penetration, nothing passed
+    through)."""
+    log = _log(tmp_path, [*SHORT, "controller.strategy=linear"], seed=4)
+    cal = calibrate(
+        TABLE5,
+        [log],
+        fit=["cell.friction"],
+        out=tmp_path / "cal",
+        workers=2,
+        fixed=["misalignment.draw_tilt_deg=null", "misalignment.hole_tilt_deg=0"],
+        max_evaluations=1,
+    )
+    assert cal.outside_validity == ()
+    assert len(cal.warnings) == 1 and cal.warnings[0].startswith("log4: ")
+    assert "touches nothing" in cal.warnings[0] and "misalignment" in cal.warnings[0]
+
+
+def test_a_set_that_a_logs_header_overrides_is_refused(tmp_path):
+    log = _log(tmp_path, [*SHORT, "controller.strategy=linear"], seed=6)
+    out = tmp_path / "cal"
+    err = one_line_error(
+        run_cli(
+            "calibrate",
+            str(TABLE5),
+            "--measured",
+            str(log),
+            "--set",
+            "controller.strategy=screw",
+            "--out",
+            str(out),
+            cwd=tmp_path,
+        )
+    )
+    assert "--set" in err and "controller.strategy=screw" in err and "header" in err
+    assert not out.exists()

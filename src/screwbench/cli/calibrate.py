@@ -59,8 +59,11 @@ def calibrate(args: argparse.Namespace) -> int:
     print(f"  residual RMS of the bin means: {rms}")
     for reason in result.outside_validity:
         print(f"  WARNING: at the fitted values a run is outside the model's validity: {reason}")
+    for line in result.warnings:
+        print(f"  WARNING: {line}")
     print(
-        f"  {result.evaluations} runs, {result.iterations} iterations "
+        f"  {result.evaluations} runs ({result.simulated} simulated, "
+        f"{result.evaluations - result.simulated} reused), {result.iterations} iterations "
         f"({result.refreshes} with forward differences), "
         f"{result.wall_time_s:.0f} s; wrote {', '.join(str(f) for f in files)}"
     )
@@ -102,6 +105,10 @@ def add(sub) -> None:
     cb.add_argument("--bin-mm", type=_positive, default=0.5, help="depth bin width (0.5 mm)")
     cb.add_argument("--workers", type=count, default=None, help="local processes")
     cb.add_argument(
-        "--max-evaluations", type=count, default=25, help="optimiser evaluations at most (25)"
+        "--max-evaluations",
+        type=count,
+        default=25,
+        help="each stage's residual evaluations at most (each a run of every log; the forward "
+        "differences are not counted; a stage's own limit, 10 or 25, is kept if lower)",
     )
     cb.set_defaults(func=calibrate, resumable=True)

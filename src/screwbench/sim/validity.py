@@ -97,6 +97,20 @@ def pass_through_limit_um(radial_clearance_m: float) -> float:
     return max(1e6 * radial_clearance_m, 10.0)
 
 
+NO_CONTACT = "no contact in the summary window"  # the start of that reason
+
+
+def outside_the_model(summary: dict) -> list[str]:
+    """The reasons a run's physics is outside the model's validity (a penetration past its
+    limit, a contact passed through), apart from those that only refuse it a ratio (no contact
+    in the window, an axial force the sensor can not resolve)."""
+    return [
+        r
+        for r in summary.get("invalid_reasons") or []
+        if r.startswith("penetration ") or r.startswith(PASS_THROUGH)
+    ]
+
+
 def passed_through(summary: dict) -> bool:
     """Whether a run's summary says the contact passed through (`pass_through_limit_um`)."""
     return any(r.startswith(PASS_THROUGH) for r in summary.get("invalid_reasons") or [])
@@ -158,7 +172,7 @@ def insertion_validity(
         )
         if force < threshold:
             invalid.append(
-                f"no contact in the summary window: mean |F| {force:.3g} N is below "
+                f"{NO_CONTACT}: mean |F| {force:.3g} N is below "
                 f"{threshold:.3g} N, what the sensor's noise, bias and drift show alone"
             )
     fz = summary.get("mean_fz_window_n")

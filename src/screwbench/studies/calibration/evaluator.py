@@ -25,6 +25,7 @@ from typing import Any
 import numpy as np
 
 from screwbench.errors import RunsFailedError
+from screwbench.sim.validity import NO_CONTACT, outside_the_model
 from screwbench.studies.calibration.keys import FitKey, overrides
 from screwbench.studies.calibration.logs import MeasuredLog
 from screwbench.studies.calibration.residual import CHANNELS, bins_with_free_space
@@ -97,7 +98,9 @@ class Evaluator:
         self.free = list(free) if free is not None else [None] * len(logs)
         self.cache: dict[tuple[Any, ...], BinMeans] = {}
         self.outside: dict[tuple[Any, ...], list[str]] = {}  # by point: "LOG: REASON"
+        self.no_contact: dict[tuple[Any, ...], list[str]] = {}  # by point: logs never touching
         self.runs = 0
+        self.runs_new = 0  # of them, simulated (the rest reused from `out_dir`)
         self.runs_outside = 0
 
     def jobs(self, values: np.ndarray, seed: int | None = None, zero: bool = False) -> list[Job]:
@@ -138,13 +141,20 @@ class Evaluator:
         if todo:
             jobs = {k: self.jobs(p, s, zero) for k, (p, s) in todo.items()}
             flat = [j for js in jobs.values() for j in js]
+            new = [0]
+
+            def simulated(row: dict[str, Any]) -> None:
+                new[0] += 1
+
             rows = run_jobs(
                 self.scenario_path,
                 flat,
                 self.out_dir,
                 workers=self.workers,
                 writers=("timeseries",),
+                progress=simulated,
             )
+            self.runs_new += new[0]
             by_name = {r["name"]: r for r in rows}
             self.runs += len(flat)
             for k, js in jobs.items():
@@ -153,13 +163,22 @@ class Evaluator:
                     for j, e, f in zip(js, self.edges, self.free, strict=True)
                 ]
                 self.outside[k] = [
-                    f"{log.label}: {_invalid_reason(by_name[j.name])}"
+                    f"{log.label}: {reason}"
                     for j, log in zip(js, self.logs, strict=True)
-                    if by_name[j.name].get("valid") is False
+                    for reason in _outside_the_model(by_name[j.name])[:1]
+                ]
+                self.no_contact[k] = [
+                    log.label
+                    for j, log in zip(js, self.logs, strict=True)
+                    if _no_contact(by_name[j.name])
                 ]
                 self.runs_outside += len(self.outside[k])
             if self.progress is not None:
-                self.progress(f"{len(flat)} runs done ({self.runs} in all)")
+                plural = "s" if len(flat) > 1 else ""
+                self.progress(
+                    f"{len(flat)} run{plural} done, {new[0]} simulated, {len(flat) - new[0]} "
+                    f"reused from {self.out_dir} ({self.runs} in all)"
+                )
         return [self.cache[k] for k in keys]
 
     def outside_validity(
@@ -168,13 +187,27 @@ class Evaluator:
         seeds: Sequence[int | None] | None = None,
         zero: bool = False,
     ) -> list[str]:
-        """The runs of these points (run already) that are outside the model's validity, as
-        "LOG: REASON" (`sim.validity`: a penetration past its limit, contact passed through)."""
+        """The runs of these points (run already) whose physics is outside the model's
+        validity, as "LOG: REASON" (`sim.validity.outside_the_model`: a penetration past its
+        limit, a contact passed through), each once."""
+        return self._found(self.outside, points, seeds, zero)
+
+    def never_touching(self, points: Sequence[np.ndarray]) -> list[str]:
+        """The logs whose runs at these points have no contact in their window."""
+        return self._found(self.no_contact, points, None, False)
+
+    def _found(
+        self,
+        table: dict[tuple[Any, ...], list[str]],
+        points: Sequence[np.ndarray],
+        seeds: Sequence[int | None] | None,
+        zero: bool,
+    ) -> list[str]:
         seeds = [None] * len(points) if seeds is None else list(seeds)
         keys = [(*np.round(p, 12), s, zero) for p, s in zip(points, seeds, strict=True)]
         found: list[str] = []
         for k in keys:
-            found += [r for r in self.outside.get(k, []) if r not in found]
+            found += [r for r in table.get(k, []) if r not in found]
         return found
 
     def _bins(
@@ -205,12 +238,21 @@ def run_depth(window_end_mm: float) -> float:
     return math.ceil(window_end_mm * 100.0 - 1e-9) / 100.0
 
 
-def _invalid_reason(row: dict[str, Any]) -> str:
-    """The first reason a results row's run is outside the model's validity."""
+def _summary(row: dict[str, Any]) -> dict[str, Any]:
     summary = row.get("summary")
     if isinstance(summary, str):
         import json
 
         summary = json.loads(summary)
-    reasons = (summary or {}).get("invalid_reasons") or []
-    return str(reasons[0]) if reasons else "outside the model's validity"
+    return summary or {}
+
+
+def _outside_the_model(row: dict[str, Any]) -> list[str]:
+    """A results row's reasons of `sim.validity.outside_the_model`."""
+    return outside_the_model(_summary(row)) if row.get("valid") is False else []
+
+
+def _no_contact(row: dict[str, Any]) -> bool:
+    """Whether a results row's run had no contact in its window."""
+    reasons = _summary(row).get("invalid_reasons") or []
+    return any(str(r).startswith(NO_CONTACT) for r in reasons)

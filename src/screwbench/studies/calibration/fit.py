@@ -63,16 +63,22 @@ class Calibration:
         measured: each log's measured bin means (bins x 6).
         fitted: each log's simulated bin means at the fitted values.
         initial_fit: each log's simulated bin means at the initial values.
-        evaluations: simulated runs (all logs, every point the fit asked for).
+        evaluations: runs (all logs, every point the fit asked for).
+        simulated: of them, the runs simulated (the rest reused from the folder: a resume).
         iterations: the optimiser's Jacobians (forward differences or Broyden updates).
         refreshes: of them, the forward differences run.
         wall_time_s: how long it took.
         message: the optimiser's reason for stopping.
         fixed: the `--set` overrides the fit kept.
         fitted_sets: the overrides that set the fitted values (a vector key written whole).
-        outside_validity: the runs at the fitted values (the fit's, the scatter's) outside the
-            model's validity, "LOG: REASON" (`sim.validity`): the fit is then not a result.
+        outside_validity: the runs at the fitted values (the fit's, the nuisance's; the seed
+            scatter's where the last stage was weighted) outside the model's validity, "LOG:
+            REASON" (`sim.validity.outside_the_model`): the fit is then not a result.
         runs_outside: how many of all the fit's runs were outside it.
+        warnings: what else makes the fit doubtful (a log whose simulated run touches nothing).
+        scenario_path: the scenario the logs were taken in.
+        window_mm: the `--window` given (None: each log's own, `edges`).
+        bin_mm: the depth bins' width.
     """
 
     keys: list[FitKey]
@@ -89,6 +95,7 @@ class Calibration:
     fitted: list[np.ndarray]
     initial_fit: list[np.ndarray]
     evaluations: int
+    simulated: int
     iterations: int
     refreshes: int
     wall_time_s: float
@@ -100,6 +107,7 @@ class Calibration:
     fitted_sets: tuple[str, ...] = ()
     outside_validity: tuple[str, ...] = ()
     runs_outside: int = 0
+    warnings: tuple[str, ...] = ()
 
     def interval(self, i: int) -> tuple[float, float]:
         """The 95 % interval of key i, clipped to its bounds."""
@@ -157,6 +165,7 @@ def calibrate(
     keys = [start_of(k, drawn) for k in parse_fit(fit, tree)]
     edges = [bin_edges(_window(log, window_mm), bin_mm) for log in logs]
     for log in logs:  # every log's scenario, and the keys at both bounds, before anything runs
+        _check_no_conflict(fixed, log)
         load_scenario(scenario_path, [*cell, *log.overrides])
     for corner in ([k.lo for k in keys], [k.hi for k in keys]):
         load_scenario(scenario_path, [*cell, *overrides(keys, corner, tree)])
@@ -212,15 +221,21 @@ def calibrate(
         bool(np.isfinite(h) and 2 * h < UNDETERMINED_FRACTION * k.span)
         for k, h in zip(keys, found.half_width, strict=True)
     ]
+    weighted_at = problem.values_of(problem.weighted_at)
     outside = [
         *evaluate.outside_validity([values]),
-        *evaluate.outside_validity([values] * SCATTER_SEEDS, seeds),
+        *evaluate.outside_validity([weighted_at] * SCATTER_SEEDS, seeds),
         *evaluate.outside_validity([values] * SCATTER_SEEDS, seeds, zero=True),
     ]
-    if outside and progress is not None:
-        progress(
-            f"warning: at the fitted values a run is outside the model's validity: {outside[0]}"
-        )
+    warnings = [
+        f"{label}: the simulated run at the fitted values touches nothing in the window: fit or "
+        "--set the fixture's tilt or offset (misalignment.*) so that the model's peg meets the "
+        "bore where the log's does"
+        for label in evaluate.never_touching([values])
+    ]
+    if progress is not None:
+        for line in [*(f"outside the model's validity: {r}" for r in outside[:1]), *warnings]:
+            progress(f"warning: {line}")
     diff = np.concatenate([s - m for s, m in zip(fitted, measured_bins, strict=True)])
     rms = {c: float(np.sqrt(np.mean(diff[:, i] ** 2))) for i, c in enumerate(CHANNELS)}
     initial = evaluate([np.array([k.initial for k in keys])])[0]
@@ -239,6 +254,7 @@ def calibrate(
         fitted=fitted,
         initial_fit=initial,
         evaluations=evaluate.runs,
+        simulated=evaluate.runs_new,
         iterations=solution.jacobian_calls,
         refreshes=solution.refreshes,
         wall_time_s=time.perf_counter() - started,
@@ -249,6 +265,7 @@ def calibrate(
         fixed=tuple(fixed),
         fitted_sets=tuple(overrides(keys, list(values), tree)),
         outside_validity=tuple(dict.fromkeys(outside)),
+        warnings=tuple(warnings),
         runs_outside=evaluate.runs_outside,
     )
 
@@ -274,11 +291,29 @@ def _measured(
     return measured_bins, counts
 
 
+def _check_no_conflict(fixed: Sequence[str], log: MeasuredLog) -> None:
+    """A `--set` key that a log's header also sets (its strategy) is refused: the header's
+    value would win without a word."""
+    header = {o.split("=", 1)[0].strip(): o for o in log.overrides}
+    for item in fixed:
+        key = item.split("=", 1)[0].strip()
+        if key in header and header[key].replace(" ", "") != item.replace(" ", ""):
+            raise ConfigError(
+                "--set",
+                f"{item}: {log.path}'s header sets {header[key]} (a log's strategy is its "
+                "header's; drop the --set)",
+            )
+
+
 def _window(log: MeasuredLog, window_mm: tuple[float, float] | None) -> tuple[float, float]:
     lo, hi = log.depth_span_mm
     if window_mm is not None:
         return window_mm
     start = max(lo, MOUTH_SKIP_MM)
     if hi - start < 1.0:
-        raise ConfigError(str(log.path), f"reaches {hi:g} mm: too short to compare (needs 2 mm)")
+        raise ConfigError(
+            str(log.path),
+            f"reaches {hi:g} mm: too short to compare (it must reach {start + 1.0:g} mm, 1 mm "
+            "past the window's start)",
+        )
     return start, hi

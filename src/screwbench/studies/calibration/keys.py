@@ -32,10 +32,6 @@ DEFAULT_FIT: tuple[tuple[str, float, float], ...] = (
     ("sensor.bias_n[2]", -3.0, 3.0),
 )
 DEFAULT_BOUNDS = {key: (lo, hi) for key, lo, hi in DEFAULT_FIT}
-# The finite-difference step of every key, as a fraction of its bounds: CHOSEN. A contact
-# simulation's wrench is not smooth below ~1e-3 of a parameter (stick-slip events move by a
-# control period), so a step of 1 % of the range differentiates the trend, not the noise.
-FD_STEP_FRACTION = 0.01
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -43,9 +43,16 @@ def to_json(cal: Calibration) -> dict[str, Any]:
     return {
         "scenario": str(cal.scenario_path),
         "logs": [
-            {"file": str(log.path), "label": log.label, "controller": log.controller}
-            for log in cal.logs
+            {
+                "file": str(log.path),
+                "label": log.label,
+                "controller": log.controller,
+                "window_mm": [float(e[0]), float(e[-1])],
+                "free_space_mm": list(free) if free is not None else None,
+            }
+            for log, e, free in zip(cal.logs, cal.edges, cal.free, strict=True)
         ],
+        "fixed": list(cal.fixed),
         "keys": keys,
         "residual_rms": cal.residual_rms,
         "correlation": [[_finite(v) for v in row] for row in cal.correlation],
@@ -53,10 +60,12 @@ def to_json(cal: Calibration) -> dict[str, Any]:
         "window_mm": list(cal.window_mm) if cal.window_mm else None,
         "bin_mm": cal.bin_mm,
         "evaluations": cal.evaluations,
+        "simulated": cal.simulated,
         "iterations": cal.iterations,
         "difference_jacobians": cal.refreshes,
         "outside_validity": list(cal.outside_validity),
         "runs_outside_validity": cal.runs_outside,
+        "warnings": list(cal.warnings),
         "wall_time_s": round(cal.wall_time_s, 1),
         "optimizer": f"scipy.optimize.least_squares (trf): {cal.message}",
         "screwbench_version": __version__,
@@ -99,6 +108,7 @@ def calibrated_yaml(cal: Calibration) -> str:
         f"# WARNING: outside the model's validity at these values: {r}"
         for r in cal.outside_validity
     ]
+    lines += [f"# WARNING: {w}" for w in cal.warnings]
     body = yaml.safe_dump(calibrated_tree(cal), sort_keys=False, default_flow_style=None)
     return "\n".join(lines) + "\n" + body
 
@@ -136,9 +146,10 @@ def calibration_html(cal: Calibration) -> str:
         "<style>body{font-family:sans-serif;max-width:1100px;margin:auto}"
         "td,th{padding:2px 8px;text-align:left}img{width:100%}</style></head><body>"
         f"<h1>Calibration of {html.escape(str(cal.scenario_path))}</h1>{_outside(cal)}"
-        f"<p>{len(cal.logs)} logs, {cal.evaluations} simulated runs, {cal.iterations} "
+        f"<p>{len(cal.logs)} log{'s' if len(cal.logs) > 1 else ''}, {cal.evaluations} "
+        f"simulated runs, {cal.iterations} "
         f"iterations ({cal.refreshes} with forward differences), {cal.wall_time_s:.0f} s. "
-        f"Residual RMS of the bin means: {rms}.</p>"
+        f"Residual RMS of the bin means (N, N m): {rms}.</p>"
         "<table><tr><th>key</th><th>fitted</th><th>95 % interval</th><th>initial</th>"
         f"<th>bounds</th><th></th></tr>{''.join(rows)}</table>{figures}</body></html>"
     )
@@ -146,13 +157,17 @@ def calibration_html(cal: Calibration) -> str:
 
 def _outside(cal: Calibration) -> str:
     """A warning when runs at the fitted values are outside the model's validity."""
-    if not cal.outside_validity:
-        return ""
-    items = "".join(f"<li>{html.escape(r)}</li>" for r in cal.outside_validity)
-    return (
-        "<p style='color:#a00'><b>At the fitted values, runs are outside the model's validity"
-        f"</b> (docs/jamming.md): the fit is not a result.</p><ul>{items}</ul>"
-    )
+    parts = []
+    if cal.outside_validity:
+        items = "".join(f"<li>{html.escape(r)}</li>" for r in cal.outside_validity)
+        parts.append(
+            "<p style='color:#a00'><b>At the fitted values, runs are outside the model's "
+            f"validity</b> (docs/jamming.md): the fit is not a result.</p><ul>{items}</ul>"
+        )
+    if cal.warnings:
+        items = "".join(f"<li>{html.escape(w)}</li>" for w in cal.warnings)
+        parts.append(f"<p style='color:#a00'><b>Warnings</b></p><ul>{items}</ul>")
+    return "".join(parts)
 
 
 def _strategy(controller: dict[str, Any]) -> str:

@@ -46,6 +46,7 @@ class Problem:
         self.counts, self.noise, self.seeds = counts, noise, list(seeds)
         self.weights = [1.0 / np.sqrt(noise[None, :] ** 2 / c[:, None]) for c in counts]
         self.spans = np.array([k.span for k in keys])
+        self.weighted_at = np.full(len(keys), np.nan)  # where `reweight` last ran
         self.free = list(free) if free is not None else [False] * len(measured)
 
     def values_of(self, z: np.ndarray) -> np.ndarray:
@@ -74,6 +75,7 @@ class Problem:
         """Weight the residuals by the noise and the seed scatter at `z` (`SCATTER_SEEDS` runs
         per log): ``1 / sqrt(noise^2 / n + scatter^2)`` per bin and channel."""
         runs = self.evaluate([self.values_of(z)] * len(self.seeds), self.seeds)
+        self.weighted_at = np.array(z, dtype=float)
         self.weights = [
             1.0 / np.sqrt(self.noise[None, :] ** 2 / c[:, None] + sd**2)
             for c, sd in zip(self.counts, seed_scatter(runs), strict=True)

@@ -183,6 +183,9 @@ def intervals(
     variance = np.diag(covariance).copy()
     blind = _blind(jacobian)
     variance[blind] = np.inf
+    covariance[blind, :] = np.nan  # (no information: not the pseudo-inverse's zero)
+    covariance[:, blind] = np.nan
+    covariance[blind, blind] = np.inf
     t = stats.t.ppf(0.975, dof)
     half = t * np.sqrt(np.maximum(variance, 0.0))
     sd = np.sqrt(np.maximum(variance, 0.0))
