@@ -225,6 +225,9 @@ BAD_TABLES = [
      "sensor range is ~165 N)"),
     ("Nmm", LOG_COLUMNS, planted(30, "mz_nm", 450.0),
      "line 36, column mz_nm: 450 looks like N mm: torques must be in N m"),
+    ("Nmm-lever", LOG_COLUMNS, planted(30, "mx_nm", 20.0),  # 20 N m against 13.8 N at most
+     "line 36, column mx_nm: 20 with forces of at most 13.8 N is a lever of more than 0.5 m: "
+     "looks like N mm, torques must be in N m"),
     ("um", LOG_COLUMNS, scaled(1, 1000.0),
      "column depth_mm: depth_mm spans 3900: looks like um, depth must be in mm"),
     ("m", LOG_COLUMNS, scaled(1, 1e-3),

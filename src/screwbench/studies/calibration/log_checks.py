@@ -20,6 +20,12 @@ from screwbench.studies.calibration.log_table import (
 )
 
 MIN_ROWS = 20
+# A log's largest moment is at most its largest force times this lever plus a floor (N m):
+# moments in N mm are 1000x, a lever of metres. CHOSEN: 0.5 m is 6x an 80 mm peg's length (an
+# interference fit's friction torque over its axial force is ~0.06 m); the floor is ~15x a
+# sensor's torque noise.
+MAX_LEVER_M = 0.5
+MOMENT_FLOOR_NM = 0.05
 # A real peg moves back a little (the arm's compliance, stick-slip, a screw's reversals): the
 # depth may fall this far below its running maximum; further is not one insertion. CHOSEN: 0.05
 # mm refused screwbench's own r/h 2 log (a reversal backed the peg off 0.0502 mm at 11.6 mm).
@@ -107,6 +113,18 @@ def _check_units(table: LogTable, path: Path) -> None:
                 f"{table.row(i)}, column {LOG_COLUMNS[j]}",
                 f"{values[i, j]:g} looks like {unit}: {problem}",
             )
+    largest_moment = float(np.abs(values[:, MOMENT]).max(initial=0.0))
+    largest_force = float(np.abs(values[:, FORCE]).max(initial=0.0))
+    if largest_moment > MAX_LEVER_M * largest_force + MOMENT_FLOOR_NM:
+        row, column = divmod(int(np.argmax(np.abs(values[:, MOMENT]))), 3)
+        column += MOMENT.start
+        raise MeasuredLogError(
+            path,
+            f"{table.row(row)}, column {LOG_COLUMNS[column]}",
+            f"{values[row, column]:g} with forces of at most "
+            f"{largest_force:.3g} N is a lever of more than {MAX_LEVER_M:g} m: looks like N mm, "
+            "torques must be in N m",
+        )
     depth_mm, time_s = values[:, DEPTH], values[:, TIME]
     span_mm = float(np.ptp(depth_mm))
     if span_mm > MAX_DEPTH_SPAN_MM:

@@ -74,6 +74,10 @@ def azimuth_start(
     sense = np.sign(wrap_deg(at_quarter - at_start) * (quarter[index] - start[index])) or 1.0
     azimuth = wrap_deg(start[index] + sense * wrap_deg(wanted - at_start))
     k = keys[index]
+    for turn in (0.0, 360.0, -360.0):  # the same direction inside bounds such as 0:360
+        if k.lo <= azimuth + turn <= k.hi:
+            azimuth += turn
+            break
     azimuth = min(max(azimuth, k.lo), k.hi)
     if progress is not None:
         progress(f"{AZIMUTH} starts at {azimuth:.1f} deg (the direction of the measured moment)")
