@@ -302,26 +302,18 @@ def test_a_fit_whose_runs_are_outside_the_models_validity_says_so(tmp_path):
     log = _log(tmp_path, [*SHORT, "controller.strategy=linear"], seed=3)
     hole = [s for s in SHORT if s.startswith("misalignment.hole")]
     coarse = ["run.timestep_ms=2", "run.mouth_timestep_ms=2"]
-    cal = calibrate(
-        TABLE5,
-        [log],
+    command = dict(
         fit=["cell.friction"],
         out=tmp_path / "cal",
         workers=2,
         fixed=[*hole, *coarse],
         max_evaluations=2,
     )
+    cal = calibrate(TABLE5, [log], **command)
     assert cal.outside_validity and cal.runs_outside >= 1
     assert cal.simulated == cal.evaluations  # a new folder: every run simulated
-    again = calibrate(
-        TABLE5,
-        [log],
-        fit=["cell.friction"],
-        out=tmp_path / "cal",
-        workers=2,
-        fixed=[*hole, *coarse],
-        max_evaluations=2,
-    )  # the same command into the same folder resumes: nothing simulated, the same fit
+    again = calibrate(TABLE5, [log], **command)  # the same command into the same folder
+    # resumes: nothing simulated, the same fit
     assert again.simulated == 0 and again.evaluations == cal.evaluations
     np.testing.assert_array_equal(again.values, cal.values)
     assert all("penetration" in r and r.startswith("log3: ") for r in cal.outside_validity)

@@ -188,27 +188,17 @@ def _figure(cal: Calibration, j: int) -> str:
     if free is not None:  # the free-space bin (the sensor's zero) at its span's middle
         centres = np.concatenate([[0.5 * (free[0] + free[1])], centres])
     fig, axes = plt.subplots(2, 3, figsize=(11, 5.5), sharex=True)
-    first = 1 if free is not None else 0  # the free-space point stands apart (no line to it)
+    first = 1 if free is not None else 0
+    series = (
+        ("measured", cal.measured[j], ".-", "k"),
+        ("initial", cal.initial_fit[j], ":", "0.5"),
+        ("fitted", cal.fitted[j], "-", "tab:red"),
+    )
     for c, ax in enumerate(axes.ravel()):
-        for rows, label in ((slice(first, None), True), (slice(0, first), False)):
-            x = centres[rows]
-            ax.plot(x, cal.measured[j][rows, c], "k.-", label="measured" if label else None)
-            ax.plot(
-                x,
-                cal.initial_fit[j][rows, c],
-                ":o" if not label else ":",
-                color="0.5",
-                markersize=3,
-                label="initial" if label else None,
-            )
-            ax.plot(
-                x,
-                cal.fitted[j][rows, c],
-                "-o" if not label else "-",
-                color="tab:red",
-                markersize=3,
-                label="fitted" if label else None,
-            )
+        for name, bins, style, color in series:
+            ax.plot(centres[first:], bins[first:, c], style, color=color, label=name)
+            if first:  # the free-space point stands apart (no line to it)
+                ax.plot(centres[:1], bins[:1, c], "o", color=color, markersize=3)
         ax.set_title(CHANNELS[c])
         ax.grid(alpha=0.3)
     for ax in axes[1]:
