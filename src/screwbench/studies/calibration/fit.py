@@ -142,7 +142,8 @@ def calibrate(
             ends).
         bin_mm: the depth bins' width.
         workers: processes (default one per core).
-        max_evaluations: the optimiser's residual evaluations at most (each runs every log).
+        max_evaluations: each stage's residual evaluations at most (each runs every log; the
+            forward differences are not counted; a stage's own limit is kept if lower).
         progress: called with a line of progress.
 
     Raises:
