@@ -134,7 +134,7 @@ class Evaluator:
         from screwbench.studies.jobs.runner import run_jobs
 
         seeds = [None] * len(points) if seeds is None else list(seeds)
-        keys = [(*np.round(p, 12), s, zero) for p, s in zip(points, seeds, strict=True)]
+        keys = _cache_keys(points, seeds, zero)
         todo = {
             k: (p, s) for k, p, s in zip(keys, points, seeds, strict=True) if k not in self.cache
         }
@@ -162,16 +162,15 @@ class Evaluator:
                     self._bins(j, by_name[j.name], e, f)
                     for j, e, f in zip(js, self.edges, self.free, strict=True)
                 ]
-                self.outside[k] = [
-                    f"{log.label}: {reason}"
-                    for j, log in zip(js, self.logs, strict=True)
-                    for reason in _outside_the_model(by_name[j.name])[:1]
-                ]
-                self.no_contact[k] = [
-                    log.label
-                    for j, log in zip(js, self.logs, strict=True)
-                    if _no_contact(by_name[j.name])
-                ]
+                self.outside[k], self.no_contact[k] = [], []
+                for j, log in zip(js, self.logs, strict=True):
+                    row = by_name[j.name]
+                    reasons = _summary(row).get("invalid_reasons") or []
+                    if row.get("valid") is False:
+                        physics = outside_the_model({"invalid_reasons": reasons})
+                        self.outside[k] += [f"{log.label}: {r}" for r in physics[:1]]
+                    if any(str(r).startswith(NO_CONTACT) for r in reasons):
+                        self.no_contact[k].append(log.label)
                 self.runs_outside += len(self.outside[k])
             if self.progress is not None:
                 plural = "s" if len(flat) > 1 else ""
@@ -203,10 +202,8 @@ class Evaluator:
         seeds: Sequence[int | None] | None,
         zero: bool,
     ) -> list[str]:
-        seeds = [None] * len(points) if seeds is None else list(seeds)
-        keys = [(*np.round(p, 12), s, zero) for p, s in zip(points, seeds, strict=True)]
         found: list[str] = []
-        for k in keys:
+        for k in _cache_keys(points, seeds, zero):
             found += [r for r in table.get(k, []) if r not in found]
         return found
 
@@ -247,12 +244,9 @@ def _summary(row: dict[str, Any]) -> dict[str, Any]:
     return summary or {}
 
 
-def _outside_the_model(row: dict[str, Any]) -> list[str]:
-    """A results row's reasons of `sim.validity.outside_the_model`."""
-    return outside_the_model(_summary(row)) if row.get("valid") is False else []
-
-
-def _no_contact(row: dict[str, Any]) -> bool:
-    """Whether a results row's run had no contact in its window."""
-    reasons = _summary(row).get("invalid_reasons") or []
-    return any(str(r).startswith(NO_CONTACT) for r in reasons)
+def _cache_keys(
+    points: Sequence[np.ndarray], seeds: Sequence[int | None] | None, zero: bool
+) -> list[tuple[Any, ...]]:
+    """The cache's key of each point: its values to 1e-12, its seed and `zero`."""
+    seeds = [None] * len(points) if seeds is None else list(seeds)
+    return [(*np.round(p, 12), s, zero) for p, s in zip(points, seeds, strict=True)]

@@ -38,7 +38,7 @@ from screwbench.studies.calibration.residual import (
 from screwbench.studies.calibration.solve import COARSE_STEP, ForwardJacobian, fit_stages
 from screwbench.studies.calibration.start import azimuth_start, start_of
 
-__all__ = ["MEAN_CELL", "Calibration", "calibrate"]
+__all__ = ["Calibration", "calibrate"]
 
 MOUTH_SKIP_MM = 1.0  # the default window starts this far below the chamfer's bottom: the mouth's
 # transient (the tip finding the chamfer) depends on the approach more than on any fitted key

@@ -16,7 +16,8 @@ import numpy as np
 import yaml
 
 from screwbench.scenario.yaml_io import load_yaml
-from screwbench.studies.calibration.fit import MEAN_CELL, Calibration
+from screwbench.studies.calibration.evaluator import MEAN_CELL
+from screwbench.studies.calibration.fit import Calibration
 from screwbench.studies.calibration.residual import CHANNELS
 from screwbench.version import __version__
 
