@@ -12,6 +12,7 @@ import pytest
 from conftest import cached_cell
 from screwbench import SensorConfig, WrenchReader
 from screwbench.cell.probe import place_tool
+from screwbench.cell.sensor import raw_to_tool
 
 
 def _settle(cell, data, seconds):
@@ -95,6 +96,22 @@ def test_reader_flips_sign_and_moves_moments_to_the_point():
     wrench = reader.read(np.array([1.0, 0, 0]), np.zeros(3), np.eye(3))
     np.testing.assert_allclose(wrench[:3], [-1, 0, 0])
     np.testing.assert_allclose(wrench[3:], np.cross([0, 0, -0.1], [-1, 0, 0]), atol=1e-15)
+
+
+def test_a_set_bias_moves_the_reading_by_its_raw_to_tool_columns():
+    """What `studies.calibration.start.bias_start` inverts: a raw-channel bias b (site frame)
+    moves the reader's tool-frame wrench by `raw_to_tool` b, here the closed form of the test
+    above: a raw (0.3, 0, 0.7) N reads (-0.3, 0, -0.7) N and r x F about the point."""
+    T = np.eye(4)
+    T[2, 3] = 0.1
+    bias = dataclasses.replace(SensorConfig.ideal(), bias_n=(0.3, 0.0, 0.7))
+    reader = WrenchReader(bias, 0.0, np.zeros(3), T, 0.001, np.zeros(3))
+    ideal = WrenchReader(SensorConfig.ideal(), 0.0, np.zeros(3), T, 0.001, np.zeros(3))
+    raw = np.array([0.2, -0.1, 1.0])
+    moved = reader.read(raw, np.zeros(3), np.eye(3)) - ideal.read(raw, np.zeros(3), np.eye(3))
+    force = np.array([-0.3, 0.0, -0.7])
+    np.testing.assert_allclose(moved, [*force, *np.cross([0, 0, -0.1], force)], atol=1e-12)
+    np.testing.assert_allclose(moved, raw_to_tool(T) @ [0.3, 0, 0.7, 0, 0, 0], atol=1e-12)
 
 
 def test_reader_tares_the_tool_weight():

@@ -268,7 +268,7 @@ def test_a_hidden_friction_is_recovered_and_the_anisotropy_flagged_from_a_linear
 
 @pytest.mark.slow
 def test_hidden_sets_are_recovered_and_a_held_out_setting_predicted(tmp_path):
-    """Issue 23's validation (scripts/bench_calibrate.py prints the same; ~13 min on 2 cores):
+    """Issue 23's validation (scripts/bench_calibrate.py prints the same; ~9 min on 2 cores):
     for three hidden sets (friction, tilt, azimuth, a z force bias), logs of linear and screw
     r/h 1 insertion written with the sensor's noise, per-log zero and drift, every run at
     0.25 ms: every determined key's interval covers its hidden value, friction within 5 % and
@@ -362,3 +362,76 @@ def test_a_set_that_a_logs_header_overrides_is_refused(tmp_path):
     )
     assert "--set" in err and "controller.strategy=screw" in err and "header" in err
     assert not out.exists()
+
+
+def test_a_fitted_bias_starts_at_the_logs_free_space_reading(tmp_path):
+    """Two logs written with a raw force bias of (0.3, 0, 0.7) N (site frame; the log reads it
+    flipped, and the x one also as a moment about the tip) with the sensor's noise, per-log
+    zero and drift: the fit's x and z biases, whose scenario value is 0, start within 0.1 N
+    of it (the zero's 0.03 N sd and its drift over the approach are what is left), from the
+    runs at the scenario's start and nothing else."""
+    from screwbench.cell.handle import site_to_tool
+    from screwbench.cell.sensor import raw_to_tool
+    from screwbench.studies.calibration.evaluator import MEAN_CELL, Evaluator
+    from screwbench.studies.calibration.logs import read_log
+    from screwbench.studies.calibration.start import bias_start
+
+    hidden = [*SHORT, "cell.friction=0.2", "sensor.bias_n=[0.3, 0, 0.7]"]
+    paths = [
+        _log(tmp_path, [*hidden, "controller.strategy=linear"], seed=3),
+        _log(tmp_path, [*hidden, "controller.strategy=screw"], seed=4),
+    ]
+    logs = [read_log(p) for p in paths]
+    hole = [s for s in SHORT if s.startswith("misalignment.hole")]
+    base = load_scenario(TABLE5, [*MEAN_CELL, *hole])
+    tree = base.to_dict()
+    keys = parse_fit(["cell.friction", "sensor.bias_n[0]", "sensor.bias_n[2]"], tree)
+    mouth_mm = 1e3 * base.cell_config().chamfer_depth_m
+    free = [free_space_span(log.depth_mm, log.wrench, mouth_mm) for log in logs]
+    edges = [bin_edges((1.0, 9.0), 0.5) for _ in logs]
+    measured = [
+        bins_with_free_space(log.depth_mm, log.wrench, e, f)[0]
+        for log, e, f in zip(logs, edges, free, strict=True)
+    ]
+    out = tmp_path / "runs"
+    evaluate = Evaluator(TABLE5, logs, keys, edges, tree, out, 2, None, tuple(hole), free)
+    to_tool = raw_to_tool(site_to_tool(base.cell_config()))
+    started, held = bias_start(
+        keys, evaluate, measured, [f is not None for f in free], to_tool, None
+    )
+    assert held == [False, True, True]
+    # Without a free-space bin (or with the tare's mass error fitted too) nothing starts there.
+    assert bias_start(keys, evaluate, measured, [False, False], to_tool, None) == (
+        keys,
+        [False] * 3,
+    )
+    tare = parse_fit(["sensor.bias_n[2]", "sensor.tool_mass_error_kg=-0.1:0.1"], tree)
+    assert bias_start(tare, evaluate, measured, [True, True], to_tool, None)[1] == [False] * 2
+    assert evaluate.runs == 2  # one run per log, at the scenario's start
+    assert started[0].initial == keys[0].initial
+    assert started[1].initial == pytest.approx(0.3, abs=0.1)
+    assert started[2].initial == pytest.approx(0.7, abs=0.1)
+
+
+def test_reweighting_returns_each_residuals_new_weight_over_its_old():
+    """`Problem.reweight` on a stand-in for the runs: four seeds whose bin means scatter by a
+    known sd; the weights become 1 / sqrt(noise^2 / n + sd^2), and what it returns is the
+    ratio to the weights before, residual by residual (a Jacobian's rows scale by it)."""
+    from screwbench.studies.calibration.problem import Problem
+
+    keys = parse_fit(["cell.friction"], load_scenario(TABLE5).to_dict())
+    spread = np.array([-1.5, -0.5, 0.5, 1.5])  # sd (ddof 1) 1.29
+    scale = np.arange(1.0, 13.0).reshape(2, 6) * 0.01
+
+    def runs(points, seeds=None, zero=False):
+        return [[np.full((2, 6), 3.0) + k * scale] for k in spread[: len(points)]]
+
+    counts = [np.array([4, 9])]
+    noise = np.full(6, 0.1)
+    problem = Problem(keys, runs, [np.zeros((2, 6))], counts, noise, [1, 2, 3, 4])
+    before = problem.weights[0].copy()
+    rows = problem.reweight(np.array([0.5]))
+    sd = np.std(spread, ddof=1) * scale
+    expected = 1.0 / np.sqrt(noise[None, :] ** 2 / counts[0][:, None] + sd**2)
+    np.testing.assert_allclose(problem.weights[0], expected, rtol=1e-12)
+    np.testing.assert_allclose(rows, (expected / before).ravel(), rtol=1e-12)

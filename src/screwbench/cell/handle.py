@@ -24,6 +24,14 @@ from screwbench.robots.kinematics import ArmKinematics
 from screwbench.robots.urdf_chain import SerialChain
 
 
+def site_to_tool(config: CellConfig) -> np.ndarray:
+    """T_site_tool, the tool frame (origin at the nominal peg tip) in the F/T sensor's site
+    frame (the peg's top face): along the peg axis by its length."""
+    T_site_tool = np.eye(4)
+    T_site_tool[2, 3] = config.peg_length_m
+    return T_site_tool
+
+
 @dataclass(kw_only=True)
 class Cell:
     """A compiled cell and everything a simulation or test needs to address it.
@@ -230,14 +238,12 @@ class Cell:
     def wrench_reader(self, sample_period_s: float | None = None) -> WrenchReader:
         """A reader of this cell's F/T sensor (tare model = the true load below the gauges)."""
         m = self.model
-        T_site_tool = np.eye(4)
-        T_site_tool[2, 3] = self.config.peg_length_m
         mass, com = self._tool_load()
         return WrenchReader(
             self.config.sensor,
             tool_mass_kg=mass,
             tool_com_site_m=com,
-            T_site_tool=T_site_tool,
+            T_site_tool=site_to_tool(self.config),
             sample_period_s=sample_period_s or m.opt.timestep,
             gravity_world=m.opt.gravity.copy(),
         )

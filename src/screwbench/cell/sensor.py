@@ -149,14 +149,8 @@ class WrenchReader:
         self.weight_world = self.tool_mass_kg * self.gravity_world
         # Linear maps of the pipeline after the filter (see `read`):
         #   rest reading of the tool load  = C w,  C = [-I; -[c]x], w = weight in site frame,
-        #   environment wrench at the point = A (reading - rest), with F = -f and
-        #   M_p = -m - p x F = -m + [p]x f about the point p (site frame), rotated by R^T:
-        #   A = [[-R^T, 0], [R^T [p]x, -R^T]], R = R_site_tool.
-        R_ts = self.R_site_tool.T
-        self.A = np.zeros((6, 6))
-        self.A[:3, :3] = -R_ts
-        self.A[3:, :3] = R_ts @ _skew(self.point_site_m)
-        self.A[3:, 3:] = -R_ts
+        #   environment wrench at the point = A (reading - rest)  (`raw_to_tool`).
+        self.A = raw_to_tool(T_site_tool, point)
         C = np.vstack([-np.eye(3), -_skew(self.tool_com_site_m)])
         self.AC = self.A @ C
         self.range = np.r_[np.full(3, config.force_range_n), np.full(3, config.torque_range_nm)]
@@ -272,6 +266,23 @@ def _round_half_even(x: float) -> float:
 def _round0(x: float) -> float:
     """`np.round(x)` of any float (slower than `_round_half_even`)."""
     return round(x, 0)
+
+
+def raw_to_tool(T_site_tool: np.ndarray, point_tool_m: np.ndarray | None = None) -> np.ndarray:
+    """The 6x6 map A from a change of the raw reading (site frame: force, moment about the site)
+    to the environment's wrench on the peg in the tool frame, moments about `point_tool_m`
+    (default the tip): with F = -f and M_p = -m - p x F = -m + [p]x f about the point p (site
+    frame), rotated by R^T, A = [[-R^T, 0], [R^T [p]x, -R^T]], R = R_site_tool. A bias b of
+    the raw channels (`SensorConfig.bias_n`, `bias_nm`) moves the reader's wrench by A b."""
+    T = np.asarray(T_site_tool, float)
+    R_ts = T[:3, :3].T
+    point = np.zeros(3) if point_tool_m is None else np.asarray(point_tool_m, float)
+    point_site_m = T[:3, 3] + T[:3, :3] @ point
+    A = np.zeros((6, 6))
+    A[:3, :3] = -R_ts
+    A[3:, :3] = R_ts @ _skew(point_site_m)
+    A[3:, 3:] = -R_ts
+    return A
 
 
 def _skew(v: np.ndarray) -> np.ndarray:

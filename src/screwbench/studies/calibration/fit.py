@@ -19,6 +19,8 @@ from pathlib import Path
 
 import numpy as np
 
+from screwbench.cell.handle import site_to_tool
+from screwbench.cell.sensor import raw_to_tool
 from screwbench.errors import ConfigError
 from screwbench.outputs.folders import check_folder, claim_folder
 from screwbench.scenario import load_scenario
@@ -35,11 +37,17 @@ from screwbench.studies.calibration.residual import (
     free_space_span,
     intervals,
 )
-from screwbench.studies.calibration.solve import COARSE_STEP, ForwardJacobian, fit_stages
-from screwbench.studies.calibration.start import azimuth_start, start_of
+from screwbench.studies.calibration.solve import (
+    COARSE_STEP,
+    ForwardJacobian,
+    fit_stages,
+    smoothed_step,
+)
+from screwbench.studies.calibration.start import azimuth_start, bias_start, start_of
 
 __all__ = ["Calibration", "calibrate"]
 
+POLISHED = " Then the intervals' Gauss-Newton step (solve.smoothed_step)."
 MOUTH_SKIP_MM = 1.0  # the default window starts this far below the chamfer's bottom: the mouth's
 # transient (the tip finding the chamfer) depends on the approach more than on any fitted key
 
@@ -187,13 +195,18 @@ def calibrate(
         tuple(fixed),
         free,
     )
+    scenario_start = [k.initial for k in keys]
     keys = azimuth_start(keys, evaluate, measured_bins, progress)
+    evaluate.keys = keys
+    has_free = [f is not None for f in free]
+    A_tool_raw = raw_to_tool(site_to_tool(base.cell_config()))
+    keys, held = bias_start(
+        keys, evaluate, measured_bins, has_free, A_tool_raw, progress, at=scenario_start
+    )
     evaluate.keys = keys
     noise = np.median([channel_noise(log.wrench) for log in logs], axis=0)
     seeds = [base.run.seed + i for i in range(1, SCATTER_SEEDS + 1)]
-    problem = Problem(
-        keys, evaluate, measured_bins, counts, noise, seeds, [f is not None for f in free]
-    )
+    problem = Problem(keys, evaluate, measured_bins, counts, noise, seeds, has_free)
 
     def shown(stage: int, z: np.ndarray, r: np.ndarray, refreshed: bool) -> None:
         if progress is not None:
@@ -207,16 +220,21 @@ def calibrate(
         problem,
         problem.scaled([k.initial for k in keys]),
         max_evaluations=max_evaluations,
+        held=held,
         progress=shown,
     )
-    values = problem.values_of(solution.z)
     # The intervals' Jacobian: forward differences at the coarse step (measured: with the fine
-    # step's, in a cell with the noise of one seed, a bias interval 12x narrower, missing).
+    # step's, in a cell with the noise of one seed, a bias interval 12x narrower, missing),
+    # and its Gauss-Newton step where it lowers the cost (`solve.smoothed_step`).
     jacobian = ForwardJacobian(problem.residuals, COARSE_STEP).differences(solution.z)
+    z, polished = smoothed_step(problem.residuals, solution.z, jacobian)
+    if polished and progress is not None:
+        progress("the intervals' Gauss-Newton step lowered the cost: the fit moves there")
+    values = problem.values_of(z)
     jacobian = jacobian / problem.spans[None, :]  # d r / d value (file units)
     fitted = evaluate([values])[0]
     found = intervals(
-        jacobian, problem.residual_of(fitted), problem.sequences(), problem.nuisance(solution.z)
+        jacobian, problem.residual_of(fitted), problem.sequences(), problem.nuisance(z)
     )
     determined = [
         bool(np.isfinite(h) and 2 * h < UNDETERMINED_FRACTION * k.span)
@@ -259,7 +277,7 @@ def calibrate(
         iterations=solution.jacobian_calls,
         refreshes=solution.refreshes,
         wall_time_s=time.perf_counter() - started,
-        message=solution.message,
+        message=f"{solution.message}{POLISHED if polished else ''}",
         scenario_path=scenario_path,
         window_mm=window_mm,
         bin_mm=bin_mm,

@@ -71,15 +71,21 @@ class Problem:
         sims = self.evaluate([self.values_of(z) for z in points])
         return [self.residual_of(s) for s in sims]
 
-    def reweight(self, z: np.ndarray) -> None:
+    def reweight(self, z: np.ndarray) -> np.ndarray:
         """Weight the residuals by the noise and the seed scatter at `z` (`SCATTER_SEEDS` runs
-        per log): ``1 / sqrt(noise^2 / n + scatter^2)`` per bin and channel."""
+        per log): ``1 / sqrt(noise^2 / n + scatter^2)`` per bin and channel.
+
+        Returns:
+            Each residual's new weight over its old one (a Jacobian's rows scale by it).
+        """
         runs = self.evaluate([self.values_of(z)] * len(self.seeds), self.seeds)
+        old = self.weights
         self.weighted_at = np.array(z, dtype=float)
         self.weights = [
             1.0 / np.sqrt(self.noise[None, :] ** 2 / c[:, None] + sd**2)
             for c, sd in zip(self.counts, seed_scatter(runs), strict=True)
         ]
+        return np.concatenate([(w / o).ravel() for w, o in zip(self.weights, old, strict=True)])
 
     def nuisance(self, z: np.ndarray) -> np.ndarray:
         """Residual columns of what the fit does not estimate at `z` (runs with the sensor's

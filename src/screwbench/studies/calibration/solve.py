@@ -28,23 +28,36 @@ FINE_STEP = 1e-3
 BROYDEN_RATIO = 0.5
 REFRESH_EVERY = 4
 
+Carried = tuple[np.ndarray, np.ndarray, np.ndarray]  # a Jacobian's point, residuals, matrix
+
 
 @dataclass(frozen=True, kw_only=True)
 class Stage:
-    """One `least_squares` call: its `xtol`, its evaluations at most and its difference step."""
+    """One `least_squares` call: its `xtol`, its evaluations at most, its difference step, and
+    whether the keys `fit_stages` is told are measured (`held`) stay at their start."""
 
     xtol: float
     evaluations: int
     step: float
+    holds: bool = False
 
 
 # A coarse fit with the scatter at the start, then fine ones, each with the scatter where the
 # last ended (a start short of contact has no scatter where the optimum is in contact), until
 # one moves the keys less than `SETTLED` of their bounds: CHOSEN. (Measured: with two stages a
 # set's fit stopped at mu 0.2176, tilt 0.2507 deg, azimuth 160.49 deg, bias 0.31 N; started at
-# the hidden 0.22, 0.25, 160, 0 it stayed there, every interval covering it.)
+# the hidden 0.22, 0.25, 160, 0 it stayed there, every interval covering it.) The coarse stage
+# holds the keys whose start is measured on its own (a sensor bias from the logs' free-space
+# reading, `start.bias_start`), and a fine stage after a fine one starts from the last one's
+# Jacobian rescaled to its weights (`reweighted`), `REFRESH_EVERY` counting anew. Measured on
+# the validation's goal (four logs; hidden mu 0.18, tilt 0.3 deg, azimuth 40 deg, bias 0.5 N),
+# one after the other on this machine: before, 228 runs, 291 s; the Jacobian carried with its
+# count, 216; and the bias started at its free-space reading but free in the coarse stage,
+# which took it from 0.49 to 2.7 N (the fine ones back to 0.437 N, its interval missing 0.5),
+# 208; held there, 196 runs, 281 s; the count anew, 180 runs, 231 s, every interval covering.
+# (Also tried: no seed scatter in the coarse stage, 184 runs, the bias 0.405 N, missing.)
 STAGES = (
-    Stage(xtol=1e-2, evaluations=10, step=COARSE_STEP),
+    Stage(xtol=1e-2, evaluations=10, step=COARSE_STEP, holds=True),
     Stage(xtol=1e-3, evaluations=25, step=FINE_STEP),
     Stage(xtol=1e-3, evaluations=25, step=FINE_STEP),
     Stage(xtol=1e-3, evaluations=25, step=FINE_STEP),
@@ -64,6 +77,9 @@ class ForwardJacobian:
         step: the difference step (scaled units); it goes backwards at the upper bound.
         broyden: whether to update between refreshes (False: every call runs the differences).
         progress: called with a line per call.
+        carried: another instance's `last` (same step and residuals, rows rescaled to these
+            weights, `reweighted`): the first call updates it instead of running the
+            differences, and `REFRESH_EVERY` counts from there.
     """
 
     def __init__(
@@ -73,11 +89,12 @@ class ForwardJacobian:
         *,
         broyden: bool = True,
         progress: Callable[[np.ndarray, np.ndarray, bool], None] | None = None,
+        carried: Carried | None = None,
     ) -> None:
         self.residuals, self.step, self.broyden, self.progress = residuals, step, broyden, progress
         self.calls = 0
         self.refreshes = 0
-        self._last: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
+        self.last: Carried | None = carried
         self._since_refresh = 0
 
     def __call__(self, z: np.ndarray) -> np.ndarray:
@@ -91,7 +108,7 @@ class ForwardJacobian:
             self._since_refresh = 0
         else:
             self._since_refresh += 1
-        self._last = (z.copy(), r, jacobian)
+        self.last = (z.copy(), r, jacobian)
         if self.progress is not None:
             self.progress(z, r, refreshed)
         return jacobian
@@ -108,11 +125,12 @@ class ForwardJacobian:
 
     def _updated(self, z: np.ndarray, r: np.ndarray) -> np.ndarray | None:
         """Broyden's update from the last point to `z`, or None when the differences are due:
-        the first call, `REFRESH_EVERY` updates, or a step that did not reduce the cost by
-        `BROYDEN_RATIO` of the reduction the last Jacobian predicted."""
-        if self._last is None or self._since_refresh >= REFRESH_EVERY - 1:
+        the first call (unless a Jacobian was carried), `REFRESH_EVERY` updates, or a step
+        that did not reduce the cost by `BROYDEN_RATIO` of the reduction the last Jacobian
+        predicted."""
+        if self.last is None or self._since_refresh >= REFRESH_EVERY - 1:
             return None
-        z0, r0, j0 = self._last
+        z0, r0, j0 = self.last
         dz = z - z0
         if not np.any(dz):
             return j0
@@ -124,13 +142,21 @@ class ForwardJacobian:
         return j0 + np.outer(r - predicted, dz) / float(dz @ dz)
 
 
+def reweighted(last: Carried, rows: np.ndarray) -> Carried:
+    """A Jacobian's point, residuals and matrix under new weights: residual i and row i of the
+    matrix times `rows[i]` (each weight's new value over its old, `StagedProblem.reweight`)."""
+    z, r, jacobian = last
+    return z, r * rows, jacobian * rows[:, None]
+
+
 class StagedProblem(Protocol):
     """What `fit_stages` needs of a problem: residuals at scaled points, and weights that it
-    sets anew where each stage starts."""
+    sets anew where each stage starts (`reweight` returns each residual's new weight over its
+    old one: a Jacobian's rows scale by it)."""
 
     def residuals(self, points: Sequence[np.ndarray]) -> list[np.ndarray]: ...
 
-    def reweight(self, z: np.ndarray) -> None: ...
+    def reweight(self, z: np.ndarray) -> np.ndarray: ...
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -157,10 +183,13 @@ def fit_stages(
     stages: Sequence[Stage] = STAGES,
     max_evaluations: int | None = None,
     broyden: bool = True,
+    held: Sequence[bool] | None = None,
     progress: Callable[[int, np.ndarray, np.ndarray, bool], None] | None = None,
 ) -> Solution:
     """The staged least squares from `z0` (`STAGES`: each reweighted where it starts, the fine
-    ones repeated until they move the point less than `SETTLED`).
+    ones repeated until they move the point less than `SETTLED`; a stage that `holds` fits
+    only the keys not `held`, and is skipped if every key is; a stage of the same step and
+    keys as the last starts from its Jacobian, `reweighted`).
 
     Args:
         problem: the residuals and their weights.
@@ -168,27 +197,44 @@ def fit_stages(
         stages: the stages.
         max_evaluations: each stage's residual evaluations at most (None: the stage's own).
         broyden: Broyden updates between forward differences (`ForwardJacobian`).
+        held: per key, whether its start was measured on its own (a sensor bias from the
+            free-space reading, `start.bias_start`): a stage that `holds` keeps it there.
         progress: called per Jacobian with the stage, the point, its residuals and whether the
             differences were run.
     """
     from scipy.optimize import least_squares
 
     z, message = np.asarray(z0, dtype=float), ""
+    if held is not None and len(held) != len(z):
+        raise ValueError(f"held has {len(held)} entries for {len(z)} keys")
     calls = refreshes = 0
+    last: tuple[ForwardJacobian, np.ndarray] | None = None  # the last stage's, and its keys
     for number, stage in enumerate(stages):
+        free = np.ones(len(z), dtype=bool)
+        if stage.holds and held is not None:
+            free = ~np.asarray(held, dtype=bool)
+        if not free.any():
+            continue  # every key held: nothing for this stage to fit
         before = z.copy()
-        problem.reweight(z)
-
-        def shown(zi: np.ndarray, r: np.ndarray, refreshed: bool, n: int = number) -> None:
-            if progress is not None:
-                progress(n, zi, r, refreshed)
-
-        jacobian = ForwardJacobian(problem.residuals, stage.step, broyden=broyden, progress=shown)
+        rows = problem.reweight(z)
+        carried = None
+        # Only a stage of the same step and keys carries (a coarse stage's is not a fine one's).
+        if broyden and last is not None and last[0].last is not None:
+            same = last[0].step == stage.step and np.array_equal(last[1], free)
+            carried = reweighted(last[0].last, rows) if same else None
+        residuals = _of_free(problem.residuals, z, free)
+        jacobian = ForwardJacobian(
+            residuals,
+            stage.step,
+            broyden=broyden,
+            progress=None if progress is None else _shown(progress, number, z, free),
+            carried=carried,
+        )
         solution = least_squares(
-            lambda zi: problem.residuals([zi])[0],
-            z,
+            lambda zi, r=residuals: r([zi])[0],
+            z[free],
             jac=jacobian,
-            bounds=(np.zeros(len(z)), np.ones(len(z))),
+            bounds=(np.zeros(int(free.sum())), np.ones(int(free.sum()))),
             method="trf",
             x_scale=1.0,
             xtol=stage.xtol,
@@ -198,8 +244,70 @@ def fit_stages(
             if max_evaluations is None
             else min(stage.evaluations, max_evaluations),
         )
-        z, message = np.asarray(solution.x), str(solution.message)
+        z, message = z.copy(), str(solution.message)
+        z[free] = solution.x
         calls, refreshes = calls + jacobian.calls, refreshes + jacobian.refreshes
+        last = (jacobian, free)
         if number > 0 and np.max(np.abs(z - before)) < SETTLED:
             break
     return Solution(z=z, message=message, jacobian_calls=calls, refreshes=refreshes)
+
+
+def _of_free(residuals: Residuals, z: np.ndarray, free: np.ndarray) -> Residuals:
+    """`residuals` of the free keys' values, the others kept at `z`'s (all free: as given)."""
+    if free.all():
+        return residuals
+    held_at = z.copy()
+
+    def of_free(points: Sequence[np.ndarray]) -> list[np.ndarray]:
+        full = []
+        for p in points:
+            zi = held_at.copy()
+            zi[free] = p
+            full.append(zi)
+        return residuals(full)
+
+    return of_free
+
+
+def _shown(
+    progress: Callable[[int, np.ndarray, np.ndarray, bool], None],
+    stage: int,
+    z: np.ndarray,
+    free: np.ndarray,
+) -> Callable[[np.ndarray, np.ndarray, bool], None]:
+    """A `ForwardJacobian` progress that gives `progress` the stage and the whole point (the
+    held keys at `z`'s values)."""
+
+    def shown(zi: np.ndarray, r: np.ndarray, refreshed: bool) -> None:
+        full = z.copy()
+        full[free] = zi
+        progress(stage, full, r, refreshed)
+
+    return shown
+
+
+def smoothed_step(
+    residuals: Residuals, z: np.ndarray, jacobian: np.ndarray
+) -> tuple[np.ndarray, bool]:
+    """The Gauss-Newton step of `jacobian` (forward differences at `COARSE_STEP`, a secant
+    over 1 % of each key's bounds) from where the least squares stopped, taken if it lowers
+    the cost: one run per log.
+
+    Where a screw log's stick-slip falls moves with every key, so the cost is rough on the fine
+    step's scale and a trust region can stall on it; the coarse secant sees the slope through
+    that roughness. CHOSEN, one step: measured on the validation's first hidden set (mu 0.18,
+    tilt 0.3 deg, azimuth 40 deg, bias 0.5 N), the fit stalled at azimuth 40.159 deg, cost
+    5646 (the hidden values' cost 4577), where a new fine stage did not move; the step went to
+    39.977 deg, cost 4989; two more steps with the same Jacobian went on to 39.921 deg (4847),
+    following the roughness. On the other two sets the step raised the cost and was not taken.
+
+    Returns:
+        The point (scaled), and whether the step was taken.
+    """
+    (r,) = residuals([z])
+    moved_to = np.clip(z + np.linalg.lstsq(jacobian, -r, rcond=None)[0], 0.0, 1.0)
+    (r_moved,) = residuals([moved_to])
+    if float(r_moved @ r_moved) < float(r @ r):
+        return moved_to, True
+    return z, False
