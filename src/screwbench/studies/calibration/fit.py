@@ -196,14 +196,13 @@ def calibrate(
         free,
     )
     scenario_start = [k.initial for k in keys]
+    # The starts change the keys' initial values only (the evaluator reads their names).
     keys = azimuth_start(keys, evaluate, measured_bins, progress)
-    evaluate.keys = keys
     has_free = [f is not None for f in free]
     A_tool_raw = raw_to_tool(site_to_tool(base.cell_config()))
     keys, held = bias_start(
         keys, evaluate, measured_bins, has_free, A_tool_raw, progress, at=scenario_start
     )
-    evaluate.keys = keys
     noise = np.median([channel_noise(log.wrench) for log in logs], axis=0)
     seeds = [base.run.seed + i for i in range(1, SCATTER_SEEDS + 1)]
     problem = Problem(keys, evaluate, measured_bins, counts, noise, seeds, has_free)

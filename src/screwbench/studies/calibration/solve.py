@@ -244,8 +244,7 @@ def fit_stages(
             if max_evaluations is None
             else min(stage.evaluations, max_evaluations),
         )
-        z, message = z.copy(), str(solution.message)
-        z[free] = solution.x
+        z, message = _whole(z, free, solution.x), str(solution.message)
         calls, refreshes = calls + jacobian.calls, refreshes + jacobian.refreshes
         last = (jacobian, free)
         if number > 0 and np.max(np.abs(z - before)) < SETTLED:
@@ -260,12 +259,7 @@ def _of_free(residuals: Residuals, z: np.ndarray, free: np.ndarray) -> Residuals
     held_at = z.copy()
 
     def of_free(points: Sequence[np.ndarray]) -> list[np.ndarray]:
-        full = []
-        for p in points:
-            zi = held_at.copy()
-            zi[free] = p
-            full.append(zi)
-        return residuals(full)
+        return residuals([_whole(held_at, free, p) for p in points])
 
     return of_free
 
@@ -280,11 +274,16 @@ def _shown(
     held keys at `z`'s values)."""
 
     def shown(zi: np.ndarray, r: np.ndarray, refreshed: bool) -> None:
-        full = z.copy()
-        full[free] = zi
-        progress(stage, full, r, refreshed)
+        progress(stage, _whole(z, free, zi), r, refreshed)
 
     return shown
+
+
+def _whole(z: np.ndarray, free: np.ndarray, part: np.ndarray) -> np.ndarray:
+    """`z` with its free keys' values replaced by `part`."""
+    whole = z.copy()
+    whole[free] = part
+    return whole
 
 
 def smoothed_step(
