@@ -14,6 +14,7 @@ from screwbench import paper, run_scenario, theory
 from screwbench.cell import build_cell
 from screwbench.cell.probe import place_tool
 from screwbench.experiments.interference import (
+    NORMAL_SCATTER_LIMIT,
     interference_area,
     measured_at,
     nose_interference_area,
@@ -71,6 +72,64 @@ def test_static_squeeze_equals_the_winkler_integral():
     assert total == pytest.approx(2 * math.pi * E_e * interference_area(scenario, 0.010), rel=0.05)
 
 
+def _patch_contacts(step_ms, extra=()):
+    """The peg held still at 10 mm for 0.125 s: per loaded patch contact, its normal force and
+    its penetration (MuJoCo's, from the solver)."""
+    over = [f"run.timestep_ms={step_ms}", "run.mouth_timestep_ms=null", *extra]
+    cell = build_cell(load_scenario(STRAIGHT, over).cell_config())
+    data = cell.make_data()
+    place_tool(cell, data, cell.T_world_tool_at_depth(0.010))
+    for _ in range(int(round(0.125 / (step_ms * 1e-3)))):
+        mujoco.mj_step(cell.model, data)
+    force, rows = np.zeros(6), []
+    for i in range(data.ncon):
+        mujoco.mj_contactForce(cell.model, data, i, force)
+        if data.contact[i].dist < 0:
+            rows.append((force[0], -data.contact[i].dist))
+    return np.array(rows).T
+
+
+def test_a_patch_contact_keeps_its_stiffness_when_the_time_step_shrinks():
+    """Each patch's contact stiffness (force over penetration, ~0.7 N a patch) is the bore's
+    `contact_stiffness_n_m` within 20 % at 0.5 and 0.125 ms, and moves by less than 15 %
+    between them; the earlier impedance fixed in metres moved it by 1.8x."""
+    nominal = load_scenario(STRAIGHT).section.bore.contact_stiffness_n_m
+    stiffness = {}
+    for old in (False, True):
+        extra = ["interference.solimp=[0.5,0.95,1e-5,0.5,2]"] if old else []
+        for step_ms in (0.5, 0.125):
+            force, depth = _patch_contacts(step_ms, extra)
+            assert len(force) > 100
+            stiffness[old, step_ms] = np.median(force / depth)
+    for step_ms in (0.5, 0.125):
+        assert stiffness[False, step_ms] == pytest.approx(nominal, rel=0.2)
+    assert stiffness[False, 0.125] / stiffness[False, 0.5] < 1.15
+    assert stiffness[True, 0.125] / stiffness[True, 0.5] > 1.5
+
+
+def test_normal_scatter_is_the_load_about_its_trend_in_depth():
+    """A load that follows the depth (a taper's grows as the square of the engaged
+    interference) scatters 0; a +-s square wave on it scatters s / mean."""
+    from screwbench.experiments.interference import normal_scatter
+
+    depth = np.linspace(0.014, 0.016, 200)
+    trend = 100.0 * ((depth - 0.010) / 0.004) ** 2  # 100 -> 225 N, engaged from 10 mm
+    assert normal_scatter(depth, trend) == pytest.approx(0.0, abs=1e-12)
+    wave = np.where(np.arange(200) % 2 == 0, 5.0, -5.0)
+    assert normal_scatter(depth, trend + wave) == pytest.approx(5.0 / np.mean(trend), rel=0.01)
+
+
+@pytest.mark.slow
+def test_heavy_patches_chatter_and_the_run_says_so():
+    """0.3 kg patches (the earlier default) under a straight peg sliding at 8.2 mm/s (r/h 4):
+    MuJoCo's soft cone pushes them off the peg and the run is invalid, naming the cause."""
+    summary = run_scenario(
+        load_scenario(STRAIGHT, ["controller.r_over_h=4", "interference.patch_mass_kg=0.3"])
+    ).summary
+    assert any("chattered" in r for r in summary["invalid_reasons"])
+    assert summary["fa_n"] < 0.5 * summary["fa_theory_n"]  # what it would have reported
+
+
 @pytest.fixture(scope="module")
 def straight_runs():
     return {
@@ -80,11 +139,12 @@ def straight_runs():
                 ["controller.strategy=linear"] if k == 0 else [f"controller.r_over_h={k}"],
             )
         )
-        for k in (0.0, 1.0)
+        for k in (0.0, 1.0, 4.0)
     }
 
 
-@pytest.mark.parametrize("k", [0.0, 1.0])
+# r/h 4 slides at 8.2 mm/s: with 0.3 kg patches they chattered off the peg (f_a 19 % of Eq. 35)
+@pytest.mark.parametrize("k", [0.0, 1.0, 4.0])
 @pytest.mark.parametrize("depth_mm", [6.0, 10.0, 14.0])
 def test_straight_peg_follows_eq_35_36(straight_runs, k, depth_mm):
     from screwbench.experiments.interference import theory_wrench
@@ -104,22 +164,13 @@ def test_straight_peg_wrench_pitch(straight_runs):
     s = straight_runs[1.0].summary
     assert s["h_w_mm"] / s["h_w_theory_mm"] >= 0.95  # Table 4's R_h, paper 82-96 %
     assert s["max_penetration_mm"] < 0.02  # the peg/patch contacts, not the rubber
-
-
-# r/h 4 at 2 mm/s slides at 8.2 mm/s: in the stiff cell the straight peg's f_a comes out 19 %
-# above Eq. 35 and M_t 26 % below Eq. 36 (also at 1 ms steps, and without mass scaling):
-# outside the contact model's window (docs/contact_model.md, "Known costs and limits").
-STRAIGHT_ROWS = [
-    *TABLE3[:-1],
-    pytest.param(
-        4.0,
-        marks=pytest.mark.xfail(strict=True, reason="8.2 mm/s of slip: outside the window"),
-    ),
-]
+    for k in (1.0, 4.0):
+        assert straight_runs[k].summary["normal_scatter"] < NORMAL_SCATTER_LIMIT
+        assert not straight_runs[k].summary.get("invalid_reasons")
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("k", STRAIGHT_ROWS)
+@pytest.mark.parametrize("k", TABLE3)
 def test_table3_wrench_pitch_straight(k):
     s = run_scenario(load_scenario(STRAIGHT, [f"controller.r_over_h={k}"])).summary
     assert s["status"] == "inserted"
@@ -193,14 +244,3 @@ def test_a_torque_twists_the_held_peg_by_the_chain_and_the_rubber_in_series():
     expected = torque_nm * (1 / sensor + 1 / grip + rubber_body_compliance(scenario)[1])
     assert twist == pytest.approx(expected, rel=0.02)
     assert 1 / tool_spring(cfg)[0][5] == pytest.approx(expected / torque_nm, rel=1e-9)
-
-
-def test_a_run_with_the_rubber_body_says_it_is_not_a_result():
-    """The rubber body is not converged in the time step: its runs are invalid, saying why."""
-    from screwbench.experiments.interference import RUBBER_BODY_NOT_CONVERGED
-
-    over = ["interference.rubber_free_length_mm=5", "run.depth_mm=2", "run.window_mm=[1,2]"]
-    summary = run_scenario(load_scenario(TAPER, over)).summary
-    assert RUBBER_BODY_NOT_CONVERGED in summary["invalid_reasons"]
-    rigid = run_scenario(load_scenario(TAPER, over[1:])).summary
-    assert RUBBER_BODY_NOT_CONVERGED not in (rigid.get("invalid_reasons") or [])

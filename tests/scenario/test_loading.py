@@ -36,8 +36,14 @@ def _stats(values) -> list[float]:
     return [v.size, math.fsum(v), math.fsum(abs(v)), math.fsum(v * v), v.min(), v.max()]
 
 
+# The elastic bore's patch mass changed on purpose (0.3 -> 0.003 kg: heavy patches chattered
+# off a sliding peg, docs/experiments.md): those scenarios are compared at the old mass.
+THEN = {"interference": ["interference.patch_mass_kg=0.3"]}
+
+
 def _resolved(path: Path) -> dict[str, list[float]]:
     s = load_scenario(path)
+    s = load_scenario(path, THEN.get(s.experiment, []))
     cell = build_cell(s.cell_config())
     m, g, sensor = cell.model, s.controller.gains(), cell.config.sensor
     out = {f: _stats(getattr(m, f)) for f in MODEL_FIELDS}

@@ -1,5 +1,7 @@
 """The scorecard's declared calibrations are the values the shipped scenarios run with."""
 
+import pytest
+
 from conftest import SCENARIOS
 from screwbench import load_scenario
 from screwbench.studies.unknowns import CALIBRATED, UNKNOWNS
@@ -62,3 +64,35 @@ def test_table5_rms_counts_the_four_ratio_rows_and_keeps_the_calibrated_row_apar
     # The paper's R' column against its own F_z means (Table 5): 86.2/73.5/59.6/51.7 listed as
     # 83.6/73.7/61.7/50.4.
     assert abs(paper.table5_resolution_pp() - 1.774) < 1e-3
+
+
+def test_table4_scores_the_papers_reading_and_its_wrench_against_eq_9_on_its_linear_f_a():
+    """Table 4 at the peaks (the paper's reading): R_h from `h_w_peaks_mm`, and f_a, M_t rows
+    whose theory is Eq. 9-10 on the paper's linear f_a (58.73 N): at r/h 1, f_a 58.73 / sqrt 2
+    and M_t 15 mm x 58.73 / sqrt 2; the linear row scores f_a only; the RMS in N."""
+    import math
+
+    from screwbench import paper
+    from screwbench.studies.scorecard import table4_score, table4_wrench_scores
+
+    screw = _table4_summaries([80.0])[0]
+    screw.update(h_w_peaks_mm=0.9, fa_peak_n=30.0, mt_peak_nm=0.5)
+    linear_scenario = load_scenario(
+        SCENARIOS / "interference_taper.yaml", ["controller.strategy=linear"]
+    ).to_dict()
+    linear = {"scenario": linear_scenario, "fa_peak_n": 60.0, "mt_peak_nm": 0.0}
+    peaks = table4_score([screw, linear], "peaks")
+    assert next(r for r in peaks.rows if r.label == "r/h 1").sim == 90.0
+    assert "paper's reading" in peaks.quantity
+    fa, mt = table4_wrench_scores([screw, linear])
+    assert fa.unit == "N" and mt.unit == "N m"
+    row = next(r for r in fa.rows if r.label == "r/h 1")
+    assert row.theory == pytest.approx(58.73 / math.sqrt(2), rel=1e-12)
+    assert row.sim == 30.0 and row.measured == 34.45
+    assert next(r for r in fa.rows if r.label == "linear").sim == 60.0
+    assert "linear" not in [r.label for r in mt.rows]
+    row = next(r for r in mt.rows if r.label == "r/h 1")
+    assert row.theory == pytest.approx(0.015 * 58.73 / math.sqrt(2), rel=1e-12) and row.sim == 0.5
+    # two measured rows have a simulated value: linear (60 - 58.73) and r/h 1 (30 - 34.45)
+    assert fa.rms_sim == pytest.approx(math.sqrt(((60 - 58.73) ** 2 + (30 - 34.45) ** 2) / 2))
+    assert paper.TABLE4[1.0][1] == 34.45

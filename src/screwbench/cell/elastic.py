@@ -4,11 +4,15 @@ peg's modulus and the rings of spring-backed contact patches that carry its pres
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
+import mujoco
+import numpy as np
+
 from screwbench import theory
-from screwbench.cell.contact import Solimp, validate_solimp
+from screwbench.cell.contact import ContactConfig, Solimp, validate_solimp
 from screwbench.errors import ConfigError
 from screwbench.units import check_bounds, param
 
@@ -26,14 +30,26 @@ class ElasticBore:
         ring_pitch_m: axial spacing of the patch rings.
         patches_per_ring: patches around the bore.
         patch_radius_m: radius of the patch spheres.
-        patch_mass_kg: numerical mass of one patch.
+        patch_mass_kg: numerical mass of one patch (the rubber's own under a patch is ~30 mg).
+            MuJoCo's elliptic soft cone pushes a sliding contact apart by a shift that grows
+            with the constraint's mass times the slip speed over its load (docs/contact_model.md,
+            findings 1-2): with 0.3 kg the ~1 N patches of a straight peg sliding at 8.2 mm/s
+            (r/h 4 at 2 mm/s) chattered off it (normal load 4-231 N, f_a 19 % of Eq. 35); with
+            0.01 kg the peg's normal load still scattered 0.7-1.1 % about its trend, with
+            0.003 kg 0.1-0.3 %. Refined toward the rubber's mass in
+            `scripts/table4_sensitivity.py` (case `patch_1g`).
         damping_ratio: damping of each patch's spring-mass.
-        solimp: impedance of the peg/patch contacts. Softer at touch (d = 0.5) than the rigid
-            bore's: ~1 N on a patch sinks it 3-5 um (2-3 % of a 0.15 mm interference, in series
-            with the patch spring) and that equilibrium penetration outweighs the lift of a
-            sliding contact; with the rigid bore's d = 0.9 at touch a quarter of the patches
-            chattered off the peg, F_z fluctuated by +-6 N instead of +-1 N, and the friction
-            of the patches at +-90 deg turned up to a third of the way round the bore.
+        contact_stiffness_n_m: static normal stiffness of a peg/patch contact (numerical: the
+            patch spring is the rubber). Chosen 5e5 N/m, 110 times the patch spring (2 um under
+            a patch's ~1 N): 2.5e5 moves R_h by at most 0.3 pp; from 2e6 the patches chatter
+            (a stiffer contact has less penetration to absorb the soft cone's lift), so rigid is
+            not a limit MuJoCo reaches. The contact gets it whatever the time step and the
+            masses (`patch_impedance`): a MuJoCo impedance fixed in metres (the earlier
+            `solimp` ramp over 10 um) put the patches' equilibrium penetration, which scales
+            as dt^2, on a different part of the ramp at each step, and below 0.25 ms the
+            friction no longer saturated (the taper's linear f_a / N 0.558 at 0.5 and 0.25 ms,
+            0.518 at 0.125, 0.415 at 0.0625).
+        solimp: an explicit MuJoCo impedance for those contacts instead (None: the stiffness).
     """
 
     shore_a: float = param(65.0)
@@ -42,9 +58,10 @@ class ElasticBore:
     ring_pitch_m: float = param(1.0, "mm", gt=0)
     patches_per_ring: int = param(12, ge=6)
     patch_radius_m: float = param(2.0, "mm", gt=0)
-    patch_mass_kg: float = param(0.3, gt=0)
+    patch_mass_kg: float = param(0.003, gt=0)
     damping_ratio: float = param(1.0, ge=0)
-    solimp: Solimp = param((0.5, 0.95, 1e-5, 0.5, 2.0))
+    contact_stiffness_n_m: float = param(5e5, "N/m", gt=0)
+    solimp: Solimp | None = param(None)
 
     def validate(self, prefix: str = "cell.elastic") -> None:
         """Raise `ConfigError` naming the first invalid field."""
@@ -54,7 +71,8 @@ class ElasticBore:
                 f"the Shore A -> E conversion holds for 20-80, got {self.shore_a}",
             )
         check_bounds(self, prefix)
-        validate_solimp(self.solimp, f"{prefix}.solimp")
+        if self.solimp is not None:
+            validate_solimp(self.solimp, f"{prefix}.solimp")
 
     @property
     def modulus_pa(self) -> float:
@@ -72,3 +90,35 @@ class ElasticBore:
     def patch_stiffness_n_m(self) -> float:
         """Radial stiffness of one patch, K = 2 pi E_e pitch / n (Eq. 33, 38)."""
         return 2.0 * math.pi * self.effective_modulus_pa * self.ring_pitch_m / self.patches_per_ring
+
+
+# The impedance the peg/patch pairs are compiled with; `set_patch_impedance` replaces it.
+PATCH_SOLIMP = (0.9, 0.9, 2e-3, 0.5, 2.0)
+PATCH_LOAD_N = 1.0  # a patch's load, about: the touch ramp ends at its penetration
+
+
+def patch_impedance(
+    bore: ElasticBore, contact: ContactConfig, mass_kg: float, timestep_s: float
+) -> tuple[tuple[float, ...], tuple[float, float]]:
+    """(solimp, solref) of a peg/patch contact of constraint mass `mass_kg`: the contact
+    model's constant-impedance form (`ContactConfig.physical_impedance`) with the bore's
+    `contact_stiffness_n_m`, so that its static stiffness is that at any time step, ramping in
+    from d = 0.5 at touch over the penetration of `PATCH_LOAD_N`."""
+    stiff = dataclasses.replace(
+        contact, stiffness_n_m=bore.contact_stiffness_n_m, reference_load_n=PATCH_LOAD_N
+    )
+    return stiff.physical_impedance((1.0, 1.0), mass_kg, timestep_s)
+
+
+def set_patch_impedance(model: mujoco.MjModel, bore: ElasticBore, contact: ContactConfig) -> int:
+    """Give every pair compiled with `PATCH_SOLIMP` its `patch_impedance`, for the constraint
+    mass of its two bodies as MuJoCo approximates it (1 / the sum of their translational
+    `body_invweight0`); returns how many pairs it set."""
+    rows = np.flatnonzero(np.all(np.isclose(model.pair_solimp, PATCH_SOLIMP), axis=1))
+    for row in rows:
+        bodies = model.geom_bodyid[[model.pair_geom1[row], model.pair_geom2[row]]]
+        mass = 1.0 / float(np.sum(model.body_invweight0[bodies, 0]))
+        solimp, solref = patch_impedance(bore, contact, mass, model.opt.timestep)
+        model.pair_solimp[row] = solimp
+        model.pair_solref[row] = solref
+    return len(rows)

@@ -29,11 +29,14 @@ each spring sees the peg's smooth surface (a capsule, or a fine-faceted cone for
 exactly one contact: a small sphere on a radial slide joint of stiffness K, resting with its
 inner surface on the bore circle. A peg of local radius r(z) pushes it out by r(z) - r_h, so
 the patch presses with N = K (r(z) - r_h): p = E_e delta / r_h summed over the bore. The
-peg/patch contact itself is the stiff, validated metal contact (~1 um of penetration), so the
-friction cone, not the spring, decides the split of sliding friction (Eq. 9-10). The patch mass
-is numerical (a spring-mass resonance far above the 1.11 Hz reciprocation, and heavy enough
-that MuJoCo's soft friction cone does not lift the patch off a twisting peg); a damping ratio
-`damping_ratio` of the spring stands for the rubber's loss.
+peg/patch contact itself is a stiff numerical contact (`ElasticBore.contact_stiffness_n_m`,
+~110 K, the same at any time step: `cell.elastic.patch_impedance`), so the friction cone, not
+the spring, decides the split of sliding friction (Eq. 9-10). The patch mass
+is numerical (`ElasticBore.patch_mass_kg`: a spring-mass resonance far above the 1.11 Hz
+reciprocation, and light: MuJoCo's soft cone pushes a sliding contact apart by a shift that
+grows with the constraint's mass and the slip speed, and ~1 N patches of 0.3 kg chattered off
+a peg sliding at 8 mm/s); a damping ratio `damping_ratio` of the spring stands for the
+rubber's loss.
 
 Tilted plane (point contact, Fig. 3b and 12, Tables 1-2): one large box whose face makes the
 angle beta0 with the peg axis, on the tool's -x side, nearest the peg at its tip end: the peg
@@ -50,6 +53,7 @@ import mujoco
 import numpy as np
 
 from screwbench.cell.config import CellConfig
+from screwbench.cell.elastic import PATCH_SOLIMP, set_patch_impedance
 from screwbench.errors import ConfigError
 from screwbench.registry import Registry
 from screwbench.robots.arm_builder import mat_to_quat
@@ -342,6 +346,10 @@ class Fixture(ABC):
         physical one (`cell.pairs.set_contact_impedance`), or its explicit `solimp`."""
         return cfg.contact.solimp
 
+    def set_impedance(self, model: mujoco.MjModel, cfg: CellConfig) -> None:
+        """Set, on the compiled model, the impedance of the pairs this fixture compiled with a
+        marker of its own in `pair_solimp` (after `cell.pairs.set_contact_impedance`)."""
+
 
 def mouth_tilt_limit_rad(cfg: CellConfig) -> float:
     """The largest tilt between peg and hole axes at which the peg's tip still enters the
@@ -394,7 +402,11 @@ class ElasticBoreFixture(Fixture):
 
     def pair_solimp(self, cfg: CellConfig) -> tuple[float, ...]:
         assert cfg.elastic is not None  # (validate checked it)
-        return cfg.elastic.solimp
+        return cfg.elastic.solimp or PATCH_SOLIMP
+
+    def set_impedance(self, model: mujoco.MjModel, cfg: CellConfig) -> None:
+        assert cfg.elastic is not None
+        set_patch_impedance(model, cfg.elastic, cfg.contact)
 
 
 class TiltedPlane(Fixture):

@@ -109,8 +109,9 @@ def contact_radii_m(cfg: CellConfig) -> tuple[float, float]:
 
 def set_contact_impedance(model: mujoco.MjModel, cfg: CellConfig) -> tuple[float, float]:
     """Give every pair and plate geom compiled with `PHYSICAL_SOLIMP` the contact model's
-    physical impedance for the peg's constraint mass (`ContactConfig.physical_solref`);
-    returns (the solref stiffness, the ramp's width)."""
+    physical impedance for the peg's constraint mass (`ContactConfig.physical_solref`), and
+    the fixture its own (`Fixture.set_impedance`); returns (the solref stiffness, the ramp's
+    width) of the physical one."""
     contact = cfg.contact
     peg = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "peg")
     mass = 1.0 / float(model.body_invweight0[peg, 0])
@@ -123,6 +124,7 @@ def set_contact_impedance(model: mujoco.MjModel, cfg: CellConfig) -> tuple[float
         rows = np.all(np.isclose(imp, marker), axis=1)
         imp[rows] = solimp
         ref[rows] = solref
+    FIXTURES.get(cfg.fixture).set_impedance(model, cfg)
     return -solref[0], solimp[2]
 
 

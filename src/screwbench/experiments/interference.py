@@ -15,7 +15,9 @@ h_W = r_h^2 / h). What this module adds:
   reading is `fa_peak_n`, `mt_peak_nm` and `h_w_peaks_mm` over the same cycle. `windup_deg` is
   the twist 2 M_t / k_t that each reversal undoes in the springs (sensor, grasp, and the rubber
   body with `rubber_free_length_mm`) before the interface turns back, beside the tool's
-  `stroke_deg`.
+  `stroke_deg`. `normal_scatter` is the peg's normal load about its trend in depth over the
+  same cycle: the bore's patches chattering off the peg (MuJoCo's soft cone lifting sliding
+  contacts) make a run invalid (`Interference.validity`).
 - `theory`: the Winkler form of Eq. 35-37 for any peg profile, f_a = 2 pi mu_a E_e I and
   M_t = 2 pi mu_t E_e I r_h with I = integral of the interference delta(z) over the engaged
   length. A straight peg of interference delta0 engaged over l gives I = delta0 l: Eq. 35-36
@@ -42,7 +44,7 @@ from screwbench.experiments.base import Experiment, Progress, summary_number
 from screwbench.experiments.clearance import Clearance
 from screwbench.experiments.insertion_setup import run_insertion_scenario
 from screwbench.scenario.model import ExperimentSection, Scenario
-from screwbench.sim.result import DEPTH, DTHZ, FZ, MZ, RunResult
+from screwbench.sim.result import CONTACT_NORMAL, DEPTH, DTHZ, FZ, MZ, RunResult
 from screwbench.units import check_bounds, param
 
 
@@ -101,13 +103,6 @@ class InterferenceSection(ExperimentSection):
             peg_taper=taper,
             peg_density_kg_m3=self.density_kg_m3,
         )
-
-
-RUBBER_BODY_NOT_CONVERGED = (
-    "the rubber body (interference.rubber_free_length_mm) is not converged in the time step: "
-    "its torsion mode (~0.4 kHz on the peg's inertia, lightly damped) moves R_h by tens of % "
-    "between run.timestep_ms 0.5 and 0.0625 (docs/experiments.md); an exploration, not a result"
-)
 
 
 def taper_slope(scenario: Scenario) -> float:
@@ -262,6 +257,22 @@ def measured_at(scenario: Scenario, table: np.ndarray, depth_m: float) -> tuple[
     return fa, mt
 
 
+# Of the mean: healthy runs scatter 0.1-0.3 % (10 g patches: 0.7-1.1 %); at 1.4-1.5 % chattering
+# patches had moved M_t by 2-6 %, at 4-6 % f_a by up to 27 % (docs/experiments.md, section 2).
+NORMAL_SCATTER_LIMIT = 0.01
+
+
+def normal_scatter(depth_m: np.ndarray, normal_n: np.ndarray) -> float:
+    """The RMS of the peg's summed contact normal force about its trend in depth (a parabola:
+    a taper's load grows as the square of its engaged interference), over its mean: the
+    interference's load is quasi-static, so what scatters about the trend is the patches
+    bouncing off the peg."""
+    if len(normal_n) < 4 or np.mean(normal_n) <= 0:
+        return 0.0
+    residual = normal_n - np.polyval(np.polyfit(depth_m, normal_n, 2), depth_m)
+    return float(np.sqrt(np.mean(residual**2)) / np.mean(normal_n))
+
+
 def summarize(scenario: Scenario, table: np.ndarray) -> dict[str, Any]:
     """The interference fields of summary.json (module docstring), from a run's table."""
     depth = table[:, DEPTH] * 1e-3
@@ -278,6 +289,7 @@ def summarize(scenario: Scenario, table: np.ndarray) -> dict[str, Any]:
     fa_peak, mt_peak = float(np.max(-table[last, FZ])), float(np.max(np.abs(table[last, MZ])))
     k_twist = tool_spring(scenario.cell_config())[0][5]  # sensor, grasp and rubber in series
     return {
+        "normal_scatter": normal_scatter(depth[last], table[last, CONTACT_NORMAL]),
         "fa_n": fa,
         "mt_nm": mt,
         "h_w_mm": 1e3 * mt / fa if fa > 0 else None,
@@ -322,8 +334,15 @@ class Interference(Experiment):
 
     def validity(self, result: RunResult) -> tuple[list[str], list[str]]:
         warnings, invalid = insertion_setup.validity(result, radial_clearance_m=None)
-        if section_of(result.scenario).rubber_free_length_m is not None:
-            invalid.append(RUBBER_BODY_NOT_CONVERGED)
+        scatter = result.summary.get("normal_scatter") or 0.0
+        if scatter > NORMAL_SCATTER_LIMIT:
+            invalid.append(
+                f"the bore's patches chattered off the peg: its normal load scattered "
+                f"{100 * scatter:.1f} % about its trend over the last cycle (limit "
+                f"{100 * NORMAL_SCATTER_LIMIT:.1f} %); MuJoCo's soft cone pushes sliding "
+                "contacts apart (docs/contact_model.md): lower interference.patch_mass_kg or, "
+                "with the rubber body, run.timestep_ms"
+            )
         return warnings, invalid
 
     def figures(self, result: RunResult, folder: Path) -> list[str]:

@@ -59,6 +59,7 @@ class TableScore:
     rows: list[ScoreRow]
     calibrated: list[str] = field(default_factory=list)
     resolution_pp: float | None = None  # the measurement's own resolution (Table 5's R')
+    unit: str = "pp"  # of the RMS: the quantity's (a percentage's differences are pp)
 
     @property
     def scored_rows(self) -> list[ScoreRow]:
@@ -113,6 +114,7 @@ class TableScore:
         return {
             "table": self.table,
             "quantity": self.quantity,
+            "unit": self.unit,
             "rms_sim_pp": self.rms_sim,
             "rms_theory_pp": self.rms_theory,
             "rms_rows": [r.label for r in self.scored_rows],
@@ -215,6 +217,10 @@ def _g(value: float | None) -> str:
     return "-" if value is None else f"{value:.4g}"
 
 
+def _linear(summary: dict[str, Any]) -> bool:
+    return is_reference(run_strategy(summary))
+
+
 def _screw_at(summaries: list[dict[str, Any]], k: float) -> list[dict[str, Any]]:
     """The runs of the paper's screw insertion (Eq. 42) at r/h `k`."""
     return [s for s in summaries if run_strategy(s)[0] == "screw" and run_r_over_h(s) == k]
@@ -272,17 +278,28 @@ def point_contact_score(
     )
 
 
-def table4_score(summaries: Iterable[dict[str, Any]]) -> TableScore:
-    """h'_W / h_W (%) per r/h of the taper peg's family (Table 4); theory 100 %."""
+PAPER_TABLE4_HOLE_M = 0.030  # Section V.B: the aluminium hole, 30 mm x 60 mm
+
+# Table 4's readings of a run: (f_a, M_t, h'_W) summary keys and what they are.
+TABLE4_READINGS = {
+    "peaks": ("fa_peak_n", "mt_peak_nm", "h_w_peaks_mm", "at the peaks of F_z and M_z"),
+    "steady": ("fa_n", "mt_nm", "h_w_mm", "from the strokes' steady ends"),
+}
+
+
+def table4_score(summaries: Iterable[dict[str, Any]], reading: str = "steady") -> TableScore:
+    """h'_W / h_W (%) per r/h of the taper peg's family (Table 4) in one of its
+    `TABLE4_READINGS`; theory 100 % (Eq. 39)."""
     summaries = list(summaries)
+    _, _, key, what = TABLE4_READINGS[reading]
     rows = []
     for k, (_, _, hw_paper, h_paper) in paper.TABLE4.items():
         if k == 0:  # the paper's linear row: no wrench pitch
             continue
         values = [
-            100 * s["h_w_mm"] / s["h_w_theory_mm"]
+            100 * s[key] / s["h_w_theory_mm"]
             for s in _screw_at(summaries, k)
-            if s.get("h_w_mm") is not None and s.get("h_w_theory_mm")
+            if s.get(key) is not None and s.get("h_w_theory_mm")
         ]
         sim, band = _spread(values) if values else (None, None)
         rows.append(
@@ -295,4 +312,44 @@ def table4_score(summaries: Iterable[dict[str, Any]]) -> TableScore:
                 repeats=len(values),
             )
         )
-    return TableScore(table="Table 4", quantity="h'_W / h_W (%) of the taper peg", rows=rows)
+    paper_reading = " (the paper's reading)" if reading == "peaks" else ""
+    return TableScore(
+        table="Table 4",
+        quantity=f"h'_W / h_W (%) of the taper peg, {what}{paper_reading}",
+        rows=rows,
+    )
+
+
+def table4_wrench_scores(summaries: Iterable[dict[str, Any]]) -> list[TableScore]:
+    """f_a (N) and M_t (N m) per row of Table 4 at the peaks of F_z and M_z (the paper's
+    reading), the linear row included; theory: Eq. 9-10 on the paper's own linear f_a
+    (f_a = mu_a / mu f_a,lin, M_t = mu_t / mu r_h f_a,lin; a taper's wedge term is not in
+    it)."""
+    summaries = list(summaries)
+    fa_key, mt_key, _, _ = TABLE4_READINGS["peaks"]
+    fa_linear = paper.TABLE4[0.0][1]
+    r_h = 0.5 * PAPER_TABLE4_HOLE_M
+
+    def row(label: str, runs: list[dict[str, Any]], key: str, measured: float, th: float):
+        values = [s[key] for s in runs if s.get(key) is not None]
+        sim, band = _spread(values) if values else (None, None)
+        return ScoreRow(label=label, measured=measured, theory=th, sim=sim, band=band,
+                        repeats=len(values))  # fmt: skip
+
+    linear = [s for s in summaries if _linear(s)]
+    fa_rows = [row("linear", linear, fa_key, fa_linear, fa_linear)]
+    mt_rows = []
+    for k, (mt_paper, fa_paper, _, _) in paper.TABLE4.items():
+        if k == 0:
+            continue  # (the linear row: f_a above; it turns nothing)
+        runs = _screw_at(summaries, k)
+        fa_th = theory.axial_force_ratio(k) * fa_linear
+        fa_rows.append(row(f"r/h {k:g}", runs, fa_key, fa_paper, fa_th))
+        mt_th = theory.mu_tangential(1.0, k) * r_h * fa_linear
+        mt_rows.append(row(f"r/h {k:g}", runs, mt_key, mt_paper, mt_th))
+    return [
+        TableScore(table="Table 4", quantity="f_a (N) at the peak of F_z", rows=fa_rows, unit="N"),
+        TableScore(
+            table="Table 4", quantity="M_t (N m) at the peak of M_z", rows=mt_rows, unit="N m"
+        ),
+    ]

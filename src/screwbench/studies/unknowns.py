@@ -199,9 +199,24 @@ UNKNOWNS: list[Unknown] = [
         value="none: a rigid body (interference.rubber_free_length_mm null)",
         source="chosen: the paper does not say how its peg was built or held; a solid 65 Shore A "
         "body (G J / L: 7-74 N m/rad for 20-0 mm free) winds up 2 M_t / k_t per reversal, more "
-        "than the stroke at r/h 0.3 from 5 mm free (R_h 17-59 % against the paper's 82 %), and "
-        "is not converged in the time step (docs/experiments.md)",
+        "than the stroke at r/h 0.3 from 5 mm free (R_h 17-59 % against the paper's 82 %); "
+        "swept by scripts/table4_sensitivity.py (docs/experiments.md)",
         kind="chosen",
+    ),
+    Unknown(
+        quantity="taper length of the 29 -> 34 mm peg (Table 4)",
+        value="40 mm (tan alpha 0.0625), range 30-50 mm",
+        source="assumption: not in the paper; 30-50 mm engages the 29 mm tip in the 30 mm bore "
+        "at 16 mm with the paper's f_a order; swept by scripts/table4_sensitivity.py",
+        kind="assumed",
+    ),
+    Unknown(
+        quantity="rubber's friction on the aluminium bore (Table 4)",
+        value="0.5, range 0.5-1.0",
+        source="assumption: rubber has no single friction coefficient (it depends on hardness, "
+        "finish and speed); handbook tables give ~0.8 static, 0.76 sliding for dry rubber on "
+        "dry steel (after Bowden and Tabor); swept by scripts/table4_sensitivity.py",
+        kind="assumed",
     ),
 ]
 

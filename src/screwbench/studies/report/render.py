@@ -174,8 +174,10 @@ def _sections(results: dict[str, Any], plan: Plan) -> list[Section]:
             "Table 4: interference fit, 65 Shore A rubber peg, v_a = 2 mm/s, 1.11 Hz",
             "Taper 29 -> 34 mm over 40 mm and a straight 30.3 mm peg into a rigid 30 mm hole, "
             "16 mm deep, position control; f_a and M_t at the end of the stroke (steady part of "
-            "the last cycle). The taper's f_a includes the wedge term tan(alpha) N that no screw "
-            "removes, which keeps its R_h below the straight peg's. R_h = h'_W / h_W.",
+            "the last cycle), and for the taper at the peaks of F_z and M_z over the last cycle "
+            "(the paper's reading, which the scorecard scores). The taper's f_a includes the "
+            "wedge term tan(alpha) N that no screw removes, which keeps its R_h below the "
+            "straight peg's. R_h = h'_W / h_W.",
             [(tables.TABLE4_HEADER, tables.table4_rows(results))],
             "interference_vs_depth.png",
         ),

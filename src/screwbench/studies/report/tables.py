@@ -27,6 +27,7 @@ from screwbench.studies.scorecard import (
     TableScore,
     point_contact_score,
     table4_score,
+    table4_wrench_scores,
     table5_score,
 )
 
@@ -95,6 +96,9 @@ def table4_rows(results: dict[str, Any]) -> list[list[Any]]:
                 s["mt_theory_nm"],
                 s["mt_nm"],
                 100 * s["h_w_mm"] / s["h_w_theory_mm"] if k else None,
+                t["fa_peak_n"],
+                t["mt_peak_nm"],
+                100 * t["h_w_peaks_mm"] / t["h_w_theory_mm"] if k else None,
             ]
         )
     return rows
@@ -116,6 +120,9 @@ TABLE4_HEADER = [
     "straight M_t Eq. 36 N m",
     "straight M_t N m",
     "straight R_h %",
+    "taper f_a at the F_z peak N",
+    "taper M_t at the M_z peak N m",
+    "taper R_h at the peaks %",
 ]
 
 
@@ -164,7 +171,10 @@ def scores(results: dict[str, Any]) -> list[TableScore]:
         out.append(
             point_contact_score(f"Table 2, {setting}", results["table2"][setting].values(), rows)
         )
-    out.append(table4_score(results["taper"].values()))
+    taper = list(results["taper"].values())
+    out.append(table4_score(taper, "peaks"))
+    out.extend(table4_wrench_scores(taper))
+    out.append(table4_score(taper, "steady"))
     out.append(table5_score(results["table5"].values()))
     return out
 
@@ -172,8 +182,8 @@ def scores(results: dict[str, Any]) -> list[TableScore]:
 SCORE_SUMMARY_HEADER = [
     "table",
     "quantity",
-    "RMS sim - measured (pp, over the measured rows of the quantity)",
-    "RMS theory - measured (pp)",
+    "RMS sim - measured (in the quantity's unit, pp for a %; over its measured rows)",
+    "RMS theory - measured",
     "the measurement's own resolution (pp)",
     "measured inside the sim's 95 % band",
     "calibrated (apart, in its unit)",
