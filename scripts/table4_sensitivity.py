@@ -28,6 +28,8 @@ CASES = {
                  ["interference.taper_length_mm=50"]),
     # (the body chatters at r/h 4 at 0.5 ms: it runs with the step refined, where it does not)
     "mu_1": ("unknown: rubber friction 1.0", ["cell.friction=1.0"]),
+    "rate_0.2": ("unknown: rubber friction ~ v^0.2 (1.33x at r/h 4)",
+                 ["interference.friction_speed_exponent=0.2"]),
     "body": ("unknown: the engaged rubber twists (free length 0; 0.125 ms)",
              ["interference.rubber_free_length_mm=0", "run.timestep_ms=0.125",
               "run.mouth_timestep_ms=null"]),

@@ -244,3 +244,25 @@ def test_a_torque_twists_the_held_peg_by_the_chain_and_the_rubber_in_series():
     expected = torque_nm * (1 / sensor + 1 / grip + rubber_body_compliance(scenario)[1])
     assert twist == pytest.approx(expected, rel=0.02)
     assert 1 / tool_spring(cfg)[0][5] == pytest.approx(expected / torque_nm, rel=1e-9)
+
+
+@pytest.mark.parametrize("k", [0.0, 4.0])
+def test_a_rate_dependent_rubber_friction_is_taken_at_the_runs_sliding_speed(k):
+    """mu = 0.5 (v / 2 mm/s)^n at v = v_a sqrt(1 + k^2): every peg/patch pair of the compiled
+    cell carries it (closed form), and the Winkler theory uses it."""
+    from screwbench.experiments.interference import theory_wrench
+
+    n = 0.2
+    strategy = "controller.strategy=linear" if k == 0 else f"controller.r_over_h={k:g}"
+    over = [strategy, f"interference.friction_speed_exponent={n}"]
+    scenario = load_scenario(TAPER, over)
+    expected = 0.5 * math.hypot(1.0, k) ** n  # v_a 2 mm/s is the reference speed
+    pairs = build_cell(scenario.cell_config()).model.pair_friction[:, 0]
+    assert np.allclose(pairs, expected, rtol=1e-12)
+    coulomb = load_scenario(TAPER, [strategy])
+    fa, mt = theory_wrench(scenario, 0.015)
+    fa0, mt0 = theory_wrench(coulomb, 0.015)
+    if k:
+        assert mt / mt0 == pytest.approx(expected / 0.5, rel=1e-12) and fa > fa0
+    else:  # the linear run slides at the reference speed
+        assert fa == pytest.approx(fa0, rel=1e-12) and mt == mt0 == 0.0

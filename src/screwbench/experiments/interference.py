@@ -62,6 +62,11 @@ class InterferenceSection(ExperimentSection):
     mouth and of the engaged length, loaded as the friction loads them), in series with the
     grasp; null: the peg's body is rigid (a rubber skin on a rigid core). The paper does not say
     how its peg was built or held (docs/experiments.md, section 2: what each choice gives).
+
+    `friction_speed_exponent` n makes the rubber's friction rate dependent,
+    mu = cell.friction (v / `friction_reference_speed_mm_s`)^n at the run's nominal sliding
+    speed v = v_a sqrt(1 + k^2) (`sliding_friction`; constant through a run, not followed
+    through the reversals); 0: Coulomb's.
     """
 
     bore: ElasticBore = param(factory=ElasticBore, flat=True)
@@ -69,6 +74,8 @@ class InterferenceSection(ExperimentSection):
     taper_top_diameter_m: float | None = param(None, "mm", gt=0)
     taper_length_m: float = param(40.0, "mm", gt=0)
     rubber_free_length_m: float | None = param(None, "mm", ge=0)
+    friction_speed_exponent: float = param(0.0, ge=0, le=1)
+    friction_reference_speed_m_s: float = param(2.0, "mm/s", gt=0)
 
     def validate(self, scenario: Scenario, prefix: str) -> None:
         self.bore.validate(prefix)
@@ -102,7 +109,17 @@ class InterferenceSection(ExperimentSection):
             elastic=self.bore,
             peg_taper=taper,
             peg_density_kg_m3=self.density_kg_m3,
+            friction=sliding_friction(scenario),
         )
+
+
+def sliding_friction(scenario: Scenario) -> float:
+    """The rubber's friction at the run's nominal sliding speed v = v_a sqrt(1 + k^2) (the
+    helix of Eq. 42 at the bore): cell.friction (v / v_ref)^n (`InterferenceSection`)."""
+    fit = section_of(scenario)
+    speed = scenario.controller.insertion_speed_m_s * math.hypot(1.0, scenario.effective_r_over_h)
+    ratio = speed / fit.friction_reference_speed_m_s
+    return scenario.cell.friction * ratio**fit.friction_speed_exponent
 
 
 def taper_slope(scenario: Scenario) -> float:
@@ -200,7 +217,7 @@ def theory_wrench(scenario: Scenario, depth_m: float) -> tuple[float, float]:
     k = scenario.effective_r_over_h
     E_e = theory.effective_modulus_elastic_peg(fit.bore.modulus_pa, fit.bore.poisson_ratio)
     radial = 2.0 * math.pi * E_e * interference_area(scenario, depth_m)  # sum of N
-    mu = scenario.cell.friction
+    mu = sliding_friction(scenario)
     r_h = 0.5 * scenario.cell.hole_diameter_m
     wedge = taper_slope(scenario)
     return (theory.mu_axial(mu, k) + wedge) * radial, theory.mu_tangential(mu, k) * radial * r_h

@@ -218,6 +218,15 @@ UNKNOWNS: list[Unknown] = [
         "dry steel (after Bowden and Tabor); swept by scripts/table4_sensitivity.py",
         kind="assumed",
     ),
+    Unknown(
+        quantity="rate dependence of the rubber's friction (Table 4)",
+        value="none (n = 0), range n 0-0.2 in mu ~ v^n",
+        source="assumption: rubber's friction on a smooth hard surface rises with the sliding "
+        "speed below a maximum at higher speeds (Grosch 1963; Schallamach's bond model); the "
+        "exponent at the 2-8 mm/s of Table 4 is not known for this peg; swept by "
+        "scripts/table4_sensitivity.py",
+        kind="assumed",
+    ),
 ]
 
 CALIBRATED = {
