@@ -23,6 +23,9 @@ def test_quick_report_meets_the_papers_tables(tmp_path):
     head = json.loads((tmp_path / "report.json").read_text())
     card = {t["table"]: t for t in head["scorecard"]}
     assert len(card) == 6  # Tables 1, 2 (three settings), 4, 5
+    # Table 4: R_h at the peaks (the paper's reading), f_a and M_t there, R_h steady.
+    table4 = [t for t in head["scorecard"] if t["table"] == "Table 4"]
+    assert [t["unit"] for t in table4] == ["pp", "N", "N m", "pp"]
     # The two calibrations hold: Table 1's median k'/k, Table 5's linear F_z.
     t1 = [r["sim"] for r in card["Table 1"]["rows"]]
     paper_median = np.median([100 * k_paper / k for k, (_, _, k_paper) in paper.TABLE1.items()])
@@ -41,8 +44,8 @@ def test_quick_report_meets_the_papers_tables(tmp_path):
     assert t5["resolution_pp"] == pytest.approx(1.775, abs=0.005)
     assert "calibrated" in t5["calibrated_rows"]
     # Bands from 3 repeats in --quick for Tables 1, 2 and 4 as well.
-    for name in ("Table 1", "Table 4"):
-        assert all(r["repeats"] >= 3 and r["band"] is not None for r in card[name]["rows"]), name
+    for t in [card["Table 1"], *table4]:
+        assert all(r["repeats"] >= 3 and r["band"] is not None for r in t["rows"]), t["quantity"]
     # Predictions at Fig. 19's speeds for every r/h, and a sensitivity entry per swept unknown.
     assert {(p["v_a mm/s"], p["r/h"]) for p in head["predictions"]} == {
         (v, f"{k:g}") for v in (0.5, 1.0, 2.0) for k in paper.TABLE5
@@ -67,8 +70,8 @@ def test_quick_report_meets_the_papers_tables(tmp_path):
         assert row["sim"] == pytest.approx(100 * theory.axial_force_ratio(a * k), abs=1.0), k
     for diffs in head["speeds_diff_pp"].values():
         assert all(abs(d) <= 3 for d in diffs)
-    # The straight elastic peg follows Eq. 35-36 up to r/h 2; the taper keeps Table 4's order.
-    assert all(r >= 95 for r in head["straight_rh_pct"][:-1])
+    # The straight elastic peg follows Eq. 35-36 at every row; the taper keeps Table 4's order.
+    assert all(r >= 95 for r in head["straight_rh_pct"])
     assert np.all(np.diff(head["taper_fa_n"]) < 0)
     fa_linear = paper.TABLE4[0.0][1]
     assert fa_linear / 3 < head["taper_fa_n"][0] < 3 * fa_linear

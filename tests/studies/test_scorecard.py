@@ -96,3 +96,21 @@ def test_table4_scores_the_papers_reading_and_its_wrench_against_eq_9_on_its_lin
     # two measured rows have a simulated value: linear (60 - 58.73) and r/h 1 (30 - 34.45)
     assert fa.rms_sim == pytest.approx(math.sqrt(((60 - 58.73) ** 2 + (30 - 34.45) ** 2) / 2))
     assert paper.TABLE4[1.0][1] == 34.45
+
+
+def test_the_table4_figure_is_drawn_from_summaries(tmp_path):
+    """report.html's Table 4 figure: R_h at the peaks and steady against the paper's and the
+    wedge's estimate, the wind-up beside the stroke, from the taper family's summaries."""
+    from screwbench.studies.report.figures import fig_table4
+
+    summaries = []
+    for k in (0.3, 1.0, 4.0):
+        scenario = load_scenario(
+            SCENARIOS / "interference_taper.yaml", [f"controller.r_over_h={k}"]
+        ).to_dict()
+        readings = {"h_w_theory_mm": 15 * k, "h_w_mm": 13 * k, "h_w_peaks_mm": 12 * k}
+        summaries.append({"scenario": scenario, **readings, "stroke_deg": 3.4 * k,
+                          "windup_deg": 0.03})  # fmt: skip
+    path = tmp_path / "table4.png"
+    fig_table4(summaries, path)
+    assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and path.stat().st_size > 20_000

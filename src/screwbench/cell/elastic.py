@@ -43,8 +43,11 @@ class ElasticBore:
             patch spring is the rubber). Chosen 5e5 N/m, 110 times the patch spring (2 um under
             a patch's ~1 N): 2.5e5 moves R_h by at most 0.3 pp; from 2e6 the patches chatter
             (a stiffer contact has less penetration to absorb the soft cone's lift), so rigid is
-            not a limit MuJoCo reaches. The contact gets it whatever the time step and the
-            masses (`patch_impedance`): a MuJoCo impedance fixed in metres (the earlier
+            not a limit MuJoCo reaches. The contact keeps it as the time step and the masses
+            change (`patch_impedance`; measured 4.1 / 4.6e5 N/m at 0.5 / 0.125 ms: the
+            ~0.7 N patches sit on the touch ramp, and MuJoCo's diagonal approximation of these
+            contacts is ~2x the bodies' `body_invweight0` sum, so the nominal value is met to
+            ~20 %, not exactly): a MuJoCo impedance fixed in metres (the earlier
             `solimp` ramp over 10 um) put the patches' equilibrium penetration, which scales
             as dt^2, on a different part of the ramp at each step, and below 0.25 ms the
             friction no longer saturated (the taper's linear f_a / N 0.558 at 0.5 and 0.25 ms,

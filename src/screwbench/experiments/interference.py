@@ -113,11 +113,13 @@ class InterferenceSection(ExperimentSection):
         )
 
 
-def sliding_friction(scenario: Scenario) -> float:
-    """The rubber's friction at the run's nominal sliding speed v = v_a sqrt(1 + k^2) (the
-    helix of Eq. 42 at the bore): cell.friction (v / v_ref)^n (`InterferenceSection`)."""
+def sliding_friction(scenario: Scenario, r_over_h: float | None = None) -> float:
+    """The rubber's friction at the nominal sliding speed v = v_a sqrt(1 + k^2) (the helix of
+    Eq. 42 at the bore) of the run, or of its cell at r/h `r_over_h`: cell.friction
+    (v / v_ref)^n (`InterferenceSection`)."""
     fit = section_of(scenario)
-    speed = scenario.controller.insertion_speed_m_s * math.hypot(1.0, scenario.effective_r_over_h)
+    k = scenario.effective_r_over_h if r_over_h is None else r_over_h
+    speed = scenario.controller.insertion_speed_m_s * math.hypot(1.0, k)
     ratio = speed / fit.friction_reference_speed_m_s
     return scenario.cell.friction * ratio**fit.friction_speed_exponent
 

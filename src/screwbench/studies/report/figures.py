@@ -17,6 +17,7 @@ from screwbench.outputs.timeseries import read_table
 from screwbench.sim.result import DEPTH, FZ, MZ, WRENCH
 from screwbench.studies.report.families import (
     PAPER_TABLE1,
+    PAPER_TABLE4,
     PAPER_TABLE5,
     TABLE5_R_OVER_H,
     first_run,
@@ -66,6 +67,56 @@ def fig_interference(out: Path, path: Path) -> None:
         a.grid(alpha=0.3)
         a.set_xlim(left=0)
     ax_f.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+
+
+def fig_table4(summaries: list[dict[str, Any]], path: Path) -> None:
+    """Table 4's matching rate against r/h (the paper's, the simulation's at the peaks and from
+    the steady ends, the taper's wedge estimate mu_a / (mu_a + tan alpha)), and each reversal's
+    wind-up 2 M_t / k_t beside the stroke it takes out of; means over the repeats."""
+    from screwbench.experiments.interference import sliding_friction, taper_slope
+    from screwbench.scenario import scenario_from_dict
+
+    runs = [s for s in summaries if run_r_over_h(s) > 0]
+    screw = sorted({run_r_over_h(s) for s in runs})
+
+    def mean(value, k: float) -> float:
+        values = [value(s) for s in runs if run_r_over_h(s) == k]
+        values = [v for v in values if v is not None]
+        return float(np.mean(values)) if values else float("nan")
+
+    def rate(key: str):
+        return lambda s: None if s.get(key) is None else 100 * s[key] / s["h_w_theory_mm"]
+
+    fig, (ax_r, ax_w) = plt.subplots(1, 2, figsize=(10, 4.2), dpi=110)
+    paper_k = [k for k in PAPER_TABLE4 if k > 0]
+    ax_r.plot(paper_k, [100 * PAPER_TABLE4[k][2] / PAPER_TABLE4[k][3] for k in paper_k], "kx",
+              ms=8, label="paper (Table 4)")  # fmt: skip
+    ax_r.plot(screw, [mean(rate("h_w_peaks_mm"), k) for k in screw], "C1o-",
+              label="at the peaks (the paper's reading)")  # fmt: skip
+    ax_r.plot(screw, [mean(rate("h_w_mm"), k) for k in screw], "C0s-", label="steady ends")
+    if runs:
+        scenario = scenario_from_dict(runs[0]["scenario"])
+        tan_alpha, ks = taper_slope(scenario), np.linspace(0.05, max(screw), 100)
+        mu_a = [theory.mu_axial(sliding_friction(scenario, k), k) for k in ks]
+        label = f"wedge: mu_a / (mu_a + tan alpha), tan alpha {tan_alpha:.3g}"
+        ax_r.plot(ks, [100 * m / (m + tan_alpha) for m in mu_a], "C2:", label=label)
+    ax_r.axhline(100, color="0.5", lw=0.8, ls="--", label="Eq. 39")
+    ax_r.set_xlabel("screw parameter r/h")
+    ax_r.set_ylabel("R_h = h'_W / h_W (%)")
+    ax_r.set_title("Table 4: matching rate of the taper peg")
+    ax_w.semilogy(screw, [mean(lambda s: s.get("stroke_deg"), k) for k in screw], "C0o-",
+                  label="stroke")  # fmt: skip
+    ax_w.semilogy(screw, [mean(lambda s: s.get("windup_deg"), k) for k in screw], "C3s-",
+                  label="wind-up 2 M_t / k_t of the chain and the body")  # fmt: skip
+    ax_w.set_xlabel("screw parameter r/h")
+    ax_w.set_ylabel("angle per reversal (deg)")
+    ax_w.set_title("what each reversal undoes before the interface turns")
+    for a in (ax_r, ax_w):
+        a.grid(alpha=0.3)
+        a.legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(path)
     plt.close(fig)

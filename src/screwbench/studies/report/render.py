@@ -64,6 +64,7 @@ def write_report(out: Path, results: dict[str, Any], plan: Plan, elapsed_s: floa
     figs.mkdir(parents=True, exist_ok=True)
     figures.fig_point_contact(results, figs / "mu_vs_r_over_h.png")
     figures.fig_interference(out, figs / "interference_vs_depth.png")
+    figures.fig_table4(list(results["taper"].values()), figs / "table4_matching_rate.png")
     figures.fig_clearance(out, figs / "fz_vs_depth_clearance.png")
     figures.fig_19_20(out, results, figs)
     figures.fig_sensitivity(results["sensitivity"], figs / "sensitivity.png")
@@ -180,6 +181,16 @@ def _sections(results: dict[str, Any], plan: Plan) -> list[Section]:
             "straight peg's. R_h = h'_W / h_W.",
             [(tables.TABLE4_HEADER, tables.table4_rows(results))],
             "interference_vs_depth.png",
+        ),
+        (
+            "Table 4: why the taper's matching rate falls with r/h",
+            "R_h against r/h beside the paper's, and where the taper's wedge puts it (the axial "
+            "push tan(alpha) N of squeezing the rubber into the bore, which no screw reduces: "
+            "R_h ~ mu_a / (mu_a + tan alpha)); right, the twist each reversal undoes "
+            "in the springs of the chain and the rubber body before the interface turns back, "
+            "beside the stroke (docs/experiments.md, section 2).",
+            [],
+            "table4_matching_rate.png",
         ),
         (
             f"Table 5: clearance fit, v_a = 1 mm/s, {plan.table5_repeats} seeded repeats",
