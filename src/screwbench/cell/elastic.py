@@ -40,8 +40,8 @@ class ElasticBore:
             `scripts/table4_sensitivity.py` (case `patch_1g`).
         damping_ratio: damping of each patch's spring-mass.
         contact_stiffness_n_m: static normal stiffness of a peg/patch contact (numerical: the
-            patch spring is the rubber). Chosen 5e5 N/m, 110 times the patch spring (2 um under
-            a patch's ~1 N): 2.5e5 moves R_h by at most 0.3 pp; from 2e6 the patches chatter
+            patch spring is the rubber). Chosen 5e5 N/m, 110 times the patch spring (~1.6 um
+            under a patch's ~0.7 N): 2.5e5 moves R_h by at most 0.3 pp; from 2e6 the patches chatter
             (a stiffer contact has less penetration to absorb the soft cone's lift), so rigid is
             not a limit MuJoCo reaches. The contact keeps it as the time step and the masses
             change (`patch_impedance`; measured 4.1 / 4.6e5 N/m at 0.5 / 0.125 ms: the
@@ -105,8 +105,8 @@ def patch_impedance(
 ) -> tuple[tuple[float, ...], tuple[float, float]]:
     """(solimp, solref) of a peg/patch contact of constraint mass `mass_kg`: the contact
     model's constant-impedance form (`ContactConfig.physical_impedance`) with the bore's
-    `contact_stiffness_n_m`, so that its static stiffness is that at any time step, ramping in
-    from d = 0.5 at touch over the penetration of `PATCH_LOAD_N`."""
+    `contact_stiffness_n_m`, so that its static stiffness barely moves with the time step,
+    ramping in from d = 0.5 at touch over the penetration of `PATCH_LOAD_N`."""
     stiff = dataclasses.replace(
         contact, stiffness_n_m=bore.contact_stiffness_n_m, reference_load_n=PATCH_LOAD_N
     )
@@ -115,8 +115,9 @@ def patch_impedance(
 
 def set_patch_impedance(model: mujoco.MjModel, bore: ElasticBore, contact: ContactConfig) -> int:
     """Give every pair compiled with `PATCH_SOLIMP` its `patch_impedance`, for the constraint
-    mass of its two bodies as MuJoCo approximates it (1 / the sum of their translational
-    `body_invweight0`); returns how many pairs it set."""
+    mass of its two bodies taken as 1 / the sum of their translational `body_invweight0`
+    (MuJoCo's own diagonal for these contacts is ~2x smaller: `ElasticBore`'s
+    `contact_stiffness_n_m` says what that does); returns how many pairs it set."""
     rows = np.flatnonzero(np.all(np.isclose(model.pair_solimp, PATCH_SOLIMP), axis=1))
     for row in rows:
         bodies = model.geom_bodyid[[model.pair_geom1[row], model.pair_geom2[row]]]

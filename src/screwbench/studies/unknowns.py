@@ -199,7 +199,8 @@ UNKNOWNS: list[Unknown] = [
         value="none: a rigid body (interference.rubber_free_length_mm null)",
         source="chosen: the paper does not say how its peg was built or held; a solid 65 Shore A "
         "body (G J / L: 7-74 N m/rad for 20-0 mm free) winds up 2 M_t / k_t per reversal, more "
-        "than the stroke at r/h 0.3 from 5 mm free (R_h 17-59 % against the paper's 82 %); "
+        "than the stroke at r/h 0.3 from 5 mm free (R_h 17-59 % against the paper's 82 %, with "
+        "the earlier 0.3 kg patches); "
         "swept by scripts/table4_sensitivity.py (docs/experiments.md)",
         kind="chosen",
     ),
