@@ -114,3 +114,18 @@ def test_the_table4_figure_is_drawn_from_summaries(tmp_path):
     path = tmp_path / "table4.png"
     fig_table4(summaries, path)
     assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and path.stat().st_size > 20_000
+
+
+def test_a_table_with_several_scores_names_each_by_its_quantity():
+    """report.html's per-row tables: Table 4's four scores are told apart by their quantity."""
+    from screwbench.studies.report.render import _score_name
+    from screwbench.studies.scorecard import TableScore
+
+    scores = [TableScore(table="Table 1", quantity="k'/k", rows=[]),
+              TableScore(table="Table 4", quantity="R_h", rows=[]),
+              TableScore(table="Table 4", quantity="f_a (N)", rows=[], unit="N")]  # fmt: skip
+    assert [_score_name(t, scores) for t in scores] == [
+        "Table 1",
+        "Table 4, R_h",
+        "Table 4, f_a (N)",
+    ]

@@ -141,7 +141,7 @@ def add(sub) -> None:
     ck.set_defaults(func=check)
 
     rp = sub.add_parser("report", help="reproduce the paper's Section V and write a report")
-    rp.add_argument("--quick", action="store_true", help="fewer repeats (about 2 min on 2 cores)")
+    rp.add_argument("--quick", action="store_true", help="fewer repeats (13-24 min on 2 cores)")
     rp.add_argument(
         "--repeats",
         type=count,

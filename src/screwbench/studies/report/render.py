@@ -17,6 +17,7 @@ from screwbench.studies.report.families import (
     SPEEDS,
     Plan,
 )
+from screwbench.studies.scorecard import TableScore
 from screwbench.studies.sensitivity import HEADER as SENSITIVITY_HEADER
 from screwbench.studies.sensitivity import table_rows as sensitivity_table_rows
 from screwbench.studies.unknowns import UNKNOWNS, UNKNOWNS_HEADER
@@ -80,6 +81,13 @@ def write_report(out: Path, results: dict[str, Any], plan: Plan, elapsed_s: floa
     return out / "report.html"
 
 
+def _score_name(score: TableScore, scores: list[TableScore]) -> str:
+    """A score's table, with its quantity where the table has several (Table 4's)."""
+    if sum(t.table == score.table for t in scores) == 1:
+        return score.table
+    return f"{score.table}, {score.quantity}"
+
+
 def _sections(results: dict[str, Any], plan: Plan) -> list[Section]:
     """(heading, text, [(header, rows)], figure) of each section of the report."""
     table_scores = tables.scores(results)
@@ -98,7 +106,10 @@ def _sections(results: dict[str, Any], plan: Plan) -> list[Section]:
             "predicted (docs/experiments.md).",
             [(tables.SCORE_SUMMARY_HEADER, tables.score_summary_rows(table_scores))]
             + [
-                ([f"{t.table}: row", *tables.SCORE_HEADER[1:]], tables.score_rows(t))
+                (
+                    [f"{_score_name(t, table_scores)}: row", *tables.SCORE_HEADER[1:]],
+                    tables.score_rows(t),
+                )  # fmt: skip
                 for t in table_scores
             ],
             None,
