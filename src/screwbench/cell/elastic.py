@@ -113,11 +113,11 @@ def patch_impedance(
     return stiff.physical_impedance((1.0, 1.0), mass_kg, timestep_s)
 
 
-def set_patch_impedance(model: mujoco.MjModel, bore: ElasticBore, contact: ContactConfig) -> int:
+def set_patch_impedance(model: mujoco.MjModel, bore: ElasticBore, contact: ContactConfig) -> None:
     """Give every pair compiled with `PATCH_SOLIMP` its `patch_impedance`, for the constraint
     mass of its two bodies taken as 1 / the sum of their translational `body_invweight0`
     (MuJoCo's own diagonal for these contacts is ~2x smaller: `ElasticBore`'s
-    `contact_stiffness_n_m` says what that does); returns how many pairs it set."""
+    `contact_stiffness_n_m` says what that does)."""
     rows = np.flatnonzero(np.all(np.isclose(model.pair_solimp, PATCH_SOLIMP), axis=1))
     for row in rows:
         bodies = model.geom_bodyid[[model.pair_geom1[row], model.pair_geom2[row]]]
@@ -125,4 +125,3 @@ def set_patch_impedance(model: mujoco.MjModel, bore: ElasticBore, contact: Conta
         solimp, solref = patch_impedance(bore, contact, mass, model.opt.timestep)
         model.pair_solimp[row] = solimp
         model.pair_solref[row] = solref
-    return len(rows)

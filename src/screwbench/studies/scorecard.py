@@ -153,7 +153,7 @@ def table5_score(
     summaries = list(summaries)
     rng = np.random.default_rng(seed)
     rows = []
-    linear = [s for s in summaries if is_reference(run_strategy(s))]
+    linear = [s for s in summaries if _linear(s)]
     fz_lin = [
         s["mean_fz_window_n"]
         for s in sorted(linear, key=lambda s: int(s["scenario"]["run"]["seed"]))
@@ -218,6 +218,7 @@ def _g(value: float | None) -> str:
 
 
 def _linear(summary: dict[str, Any]) -> bool:
+    """Whether a run is the reference every ratio divides by (linear insertion)."""
     return is_reference(run_strategy(summary))
 
 
@@ -242,6 +243,13 @@ def _band_of_means(values: np.ndarray, rng) -> tuple[float, float]:
     return float(np.percentile(means, 2.5)), float(np.percentile(means, 97.5))
 
 
+def _repeats_row(label: str, values: list[float], measured: float, theory: float | None):
+    """A row of the repeats' `values`: their mean and 95 % band (`_spread`; none without)."""
+    sim, band = _spread(values) if values else (None, None)
+    return ScoreRow(label=label, measured=measured, theory=theory, sim=sim, band=band,
+                    repeats=len(values))  # fmt: skip
+
+
 def _spread(values: list[float]) -> tuple[float, tuple[float, float] | None]:
     """The mean and the 95 % band (mean +- 1.96 sd) of repeats; no band from one repeat."""
     mean = float(np.mean(values))
@@ -260,18 +268,8 @@ def point_contact_score(
     for k, (_, _, k_paper) in paper_rows.items():
         runs = [s for s in _screw_at(summaries, k) if s.get("k_measured") is not None]
         values = [100 * s["k_measured"] / k for s in runs]
-        sim, band = _spread(values) if values else (None, None)
         theory_k = runs[0]["k_theory"] if runs else k
-        rows.append(
-            ScoreRow(
-                label=f"k {k:g}",
-                measured=100 * k_paper / k,
-                theory=100 * theory_k / k,
-                sim=sim,
-                band=band,
-                repeats=len(values),
-            )
-        )
+        rows.append(_repeats_row(f"k {k:g}", values, 100 * k_paper / k, 100 * theory_k / k))
     cal = ["median k'/k: " + CALIBRATED[("table1", "median k'/k")]] if table == "Table 1" else []
     return TableScore(
         table=table, quantity="k'/k (%) (Eq. 40 from the sensor)", rows=rows, calibrated=cal
@@ -301,17 +299,7 @@ def table4_score(summaries: Iterable[dict[str, Any]], reading: str = "steady") -
             for s in _screw_at(summaries, k)
             if s.get(key) is not None and s.get("h_w_theory_mm")
         ]
-        sim, band = _spread(values) if values else (None, None)
-        rows.append(
-            ScoreRow(
-                label=f"r/h {k:g}",
-                measured=100 * hw_paper / h_paper,
-                theory=100.0,
-                sim=sim,
-                band=band,
-                repeats=len(values),
-            )
-        )
+        rows.append(_repeats_row(f"r/h {k:g}", values, 100 * hw_paper / h_paper, 100.0))
     paper_reading = " (the paper's reading)" if reading == "peaks" else ""
     return TableScore(
         table="Table 4",
@@ -331,10 +319,7 @@ def table4_wrench_scores(summaries: Iterable[dict[str, Any]]) -> list[TableScore
     r_h = 0.5 * PAPER_TABLE4_HOLE_M
 
     def row(label: str, runs: list[dict[str, Any]], key: str, measured: float, th: float):
-        values = [s[key] for s in runs if s.get(key) is not None]
-        sim, band = _spread(values) if values else (None, None)
-        return ScoreRow(label=label, measured=measured, theory=th, sim=sim, band=band,
-                        repeats=len(values))  # fmt: skip
+        return _repeats_row(label, [s[key] for s in runs if s.get(key) is not None], measured, th)
 
     linear = [s for s in summaries if _linear(s)]
     fa_rows = [row("linear", linear, fa_key, fa_linear, fa_linear)]

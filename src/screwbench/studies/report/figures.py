@@ -12,8 +12,10 @@ import numpy as np
 from screwbench import theory
 from screwbench.control import REFERENCE, strategy_for
 from screwbench.experiments.base import run_r_over_h, run_speed, run_strategy
+from screwbench.experiments.interference import sliding_friction, taper_slope
 from screwbench.outputs.plots import plt
 from screwbench.outputs.timeseries import read_table
+from screwbench.scenario import scenario_from_dict
 from screwbench.sim.result import DEPTH, FZ, MZ, WRENCH
 from screwbench.studies.report.families import (
     PAPER_TABLE1,
@@ -76,9 +78,6 @@ def fig_table4(summaries: list[dict[str, Any]], path: Path) -> None:
     """Table 4's matching rate against r/h (the paper's, the simulation's at the peaks and from
     the steady ends, the taper's wedge estimate mu_a / (mu_a + tan alpha)), and each reversal's
     wind-up 2 M_t / k_t beside the stroke it takes out of; means over the repeats."""
-    from screwbench.experiments.interference import sliding_friction, taper_slope
-    from screwbench.scenario import scenario_from_dict
-
     runs = [s for s in summaries if run_r_over_h(s) > 0]
     screw = sorted({run_r_over_h(s) for s in runs})
 

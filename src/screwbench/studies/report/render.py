@@ -109,7 +109,7 @@ def _sections(results: dict[str, Any], plan: Plan) -> list[Section]:
                 (
                     [f"{_score_name(t, table_scores)}: row", *tables.SCORE_HEADER[1:]],
                     tables.score_rows(t),
-                )  # fmt: skip
+                )
                 for t in table_scores
             ],
             None,
