@@ -2,10 +2,13 @@
 
 Prints, from one run on this machine: us per step for the arm holding still above the hole
 and for the peg pressed against the bore wall (20 N), with every side pair evaluated and with
-only those the peg can reach within a control period (`cell.reach`, what a run does), and the
-realtime factor (timestep / step time) of each. With `--against REV` it measures the cell of
-that git revision too, in the same run (a temporary worktree; three interleaved rounds each,
-best of each), and prints the ratio of the in-contact step costs.
+only those the peg can reach within a control period (`cell.reach`, and the arm's table test
+off while no link can reach the table: `cell.workload`), then the same pressed peg stepped by
+control periods through the `Stepper` as a run steps it (the sensors computed in each period's
+last step only; the time inside mj_step), and the realtime factor (timestep / step time) of
+each. With `--against REV` it measures the cell of that git revision too, in the same run (a
+temporary worktree; three interleaved rounds each, best of each), and prints each line's cost
+in both trees and their ratio.
 
 Run: python scripts/bench_cell.py [--robot irb1200_5_09] [--steps 5000] [--against 30f68b6]
 """
@@ -13,6 +16,7 @@ Run: python scripts/bench_cell.py [--robot irb1200_5_09] [--steps 5000] [--again
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import re
 import subprocess
@@ -25,6 +29,14 @@ import mujoco
 
 from screwbench import CellConfig, build_cell
 from screwbench.cell.motion import press_against_wall
+from screwbench.cell.stepping import Stepper
+
+LINES = (
+    "free space",
+    "wall contact",
+    "wall contact, reachable pairs only",
+    "wall contact, stepped as a run steps",
+)
 
 
 def _time_steps(model: mujoco.MjModel, data: mujoco.MjData, steps: int) -> float:
@@ -41,7 +53,9 @@ def _time_steps(model: mujoco.MjModel, data: mujoco.MjData, steps: int) -> float
 def _against(rev: str, steps: int, robot: str) -> None:
     """This script here and at `rev`, interleaved in subprocesses: in-contact us/step of both."""
     root = Path(__file__).resolve().parents[1]
-    pattern = re.compile(r"wall contact :\s+([0-9.]+) us/step")
+    patterns = {
+        label: re.compile(rf"{re.escape(label)}\s*:\s+([0-9.]+) us/step") for label in LINES
+    }
     with tempfile.TemporaryDirectory() as tmp:
         tree = Path(tmp) / "rev"
         subprocess.run(
@@ -50,7 +64,7 @@ def _against(rev: str, steps: int, robot: str) -> None:
             capture_output=True,
         )
         try:
-            best = {"this": float("inf"), rev: float("inf")}
+            best = {name: dict.fromkeys(LINES, float("inf")) for name in ("this", rev)}
             for _ in range(3):
                 for name, src in (("this", root), (rev, tree)):
                     env = {**os.environ, "PYTHONPATH": str(src / "src")}
@@ -68,17 +82,22 @@ def _against(rev: str, steps: int, robot: str) -> None:
                         text=True,
                         check=True,
                     ).stdout
-                    best[name] = min(best[name], float(pattern.search(out).group(1)))
+                    for label, pattern in patterns.items():
+                        if found := pattern.search(out):
+                            best[name][label] = min(best[name][label], float(found.group(1)))
         finally:
             subprocess.run(
                 ["git", "-C", str(root), "worktree", "remove", "--force", str(tree)],
                 check=False,
                 capture_output=True,
             )
-    print(
-        f"in wall contact, best of 3 interleaved rounds: this tree {best['this']:.1f} us/step, "
-        f"{rev} {best[rev]:.1f} us/step: ratio {best['this'] / best[rev]:.2f}"
-    )
+    print(f"best of 3 interleaved rounds, us per step (this tree / {rev}):")
+    for label in LINES:
+        mine, theirs = best["this"][label], best[rev][label]
+        if math.isfinite(theirs):
+            print(f"  {label:36s} {mine:6.1f} / {theirs:6.1f}: ratio {mine / theirs:.2f}")
+        else:
+            print(f"  {label:36s} {mine:6.1f} / (not measured there)")
 
 
 def main() -> None:
@@ -108,6 +127,15 @@ def main() -> None:
     cell.stage_contacts(pressed, 0.012)
     acting, pruned = int(cell.stages.acting.sum()), cell.stages.pruned
     t_pruned = _time_steps(m, pressed, args.steps)
+    # As a run steps: control periods through the Stepper (from the same pressed state)
+    stepper = Stepper(cell, pressed, 0.012)
+    periods = max(1, args.steps // stepper.substeps)
+    t_run = float("inf")
+    for _ in range(3):
+        stepper.step_time_s, before = 0.0, pressed.time
+        for _ in range(periods):
+            stepper.advance()
+        t_run = min(t_run, stepper.step_time_s / round((pressed.time - before) / dt))
     cell.stage_contacts(pressed)  # every staged pair again
 
     print(
@@ -123,6 +151,10 @@ def main() -> None:
         f"  wall contact, reachable pairs only: {t_pruned * 1e6:7.1f} us/step  realtime "
         f"x{dt / t_pruned:6.1f}  ({acting} of the stage's pairs act"
         f"{'' if pruned else ', none pruned'})"
+    )
+    print(
+        f"  wall contact, stepped as a run steps: {t_run * 1e6:7.1f} us/step  realtime "
+        f"x{dt / t_run:6.1f}  (control periods of 12 ms, the sensors in each one's last step)"
     )
     print(
         f"  contact / free step cost ratio: {t_contact / t_free:.2f} every pair, "

@@ -3,8 +3,9 @@
 
 The cases: Table 5 linear and screw r/h 1 and 2 (full depth and 12 mm deep), every staged
 pair (`run.prune_pairs=false`), the jam_linear scenario, a screw run with a low-pass filter,
-Eq. 41's damping and the measured increment, and a sensor without noise, zero or drift (Table 5
-draws all three by default). Each tree runs in a subprocess of its own (PYTHONPATH = its
+Eq. 41's damping and the measured increment, a sensor without noise, zero or drift (Table 5
+draws all three by default), the taper in the elastic bore, the point-contact bench and the
+UR5 cell. Each tree runs in a subprocess of its own (PYTHONPATH = its
 `src`); the reference's results are cached by its commit in the temporary directory.
 
 Run: python scripts/check_identical.py --ref /path/to/reference/worktree [--only NAME ...]
@@ -69,6 +70,12 @@ CASES: dict[str, tuple[str, list[str]]] = {
             *SHORT,
         ],
     ),
+    "interference taper r/h 1, 6 mm": (
+        "interference_taper.yaml",
+        ["run.depth_mm=6", "run.window_mm=[3,6]"],
+    ),
+    "point contact, short stages": ("point_contact.yaml", ["point_contact.stage_mm=0.12"]),
+    "ur5 clearance, 12 mm": ("ur5_clearance.yaml", SHORT),
 }
 TIMINGS = {"wall_time_s", "realtime_factor", "mj_step_time_s", "fingerprint"}
 

@@ -31,6 +31,7 @@ from screwbench.cell.mount import add_sensor_and_peg
 from screwbench.cell.pairs import PHYSICAL_SOLIMP, add_fixture, set_contact_impedance
 from screwbench.cell.peg import PEG_BIT
 from screwbench.cell.servos import home_pose, tune_servos
+from screwbench.cell.workload import clear_unmatched_bits, skip_static_bodies
 from screwbench.robots import RobotProfile, arm_builder, get_robot
 from screwbench.robots.kinematics import ArmKinematics
 from screwbench.robots.urdf_chain import SerialChain, load_chain
@@ -86,8 +87,10 @@ def build_cell(config: CellConfig | None = None) -> Cell:
     if cfg.setpoint_ramp_s is not None:
         key.act = q_home  # the ramped set-point starts at home, at rest
         key.ctrl = np.zeros(len(q_home) + others)
+    skip_static_bodies(spec)  # MuJoCo's sleep filter, no tree asleep (`cell.workload`)
     model = spec.compile()
     set_contact_impedance(model, cfg)  # the physical stiffness, for the compiled inertia
+    clear_unmatched_bits(model)  # geoms that meet nothing leave the broad phase
     return Cell(
         config=cfg,
         profile=profile,

@@ -19,7 +19,9 @@ from screwbench.cell.reach import PairReach, PartnerBounds, PegCore
 from screwbench.cell.sensor import WrenchReader
 from screwbench.cell.stages import ContactStages, StageGeometry
 from screwbench.cell.tool import tip_compliance, tool_spring
+from screwbench.cell.workload import TableReach
 from screwbench.robots import RobotProfile
+from screwbench.robots.arm_builder import ARM_CONTYPE
 from screwbench.robots.kinematics import ArmKinematics
 from screwbench.robots.urdf_chain import SerialChain
 
@@ -71,6 +73,8 @@ class Cell:
         self.peg_geom = m.geom("peg").id
         self.peg_geoms = np.flatnonzero(m.geom_bodyid == self.peg_body)
         self.stages = self._contact_stages()
+        # the arm's test against the table, off while no link can reach it (`cell.workload`)
+        self.table_reach = TableReach.of(m, ARM_CONTYPE) if self.config.prune_pairs else None
         hole_body = m.body("hole").id
         self.hole_geom_ids = np.flatnonzero(m.geom_bodyid == hole_body)
         self.qpos_adr = np.array([m.joint(n).qposadr[0] for n in self.joint_names])
@@ -136,7 +140,10 @@ class Cell:
         """Switch the staged pairs for the peg's pose in `data`, and MuJoCo's timestep with them:
         `CellConfig.mouth_timestep_s` while the mouth's pairs act, `timestep_s` otherwise (no-op
         without stages). With `horizon_s`, the time until the next call, only the pairs the peg
-        can reach before then act (`cell.reach`)."""
+        can reach before then act (`cell.reach`), and the arm meets the table only if a link
+        can reach it by then (`cell.workload.TableReach`)."""
+        if self.table_reach is not None:
+            self.table_reach.update(data, horizon_s)
         if self.stages is None:
             return
         self.stages.update(data, horizon_s)

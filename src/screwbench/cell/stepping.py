@@ -9,8 +9,11 @@ substeps follows it; within the stage only the pairs the peg can reach in the pe
 a period in which the peg came nearer a switched-off pair than the bound allowed is stepped
 again from its start with every staged pair on: `cell.reach`), a health check every
 `HEALTH_EVERY` periods, and the F/T sensor read through
-persistent views into MjData (attribute lookups cost about a microsecond each). The time spent
-inside mj_step is kept (`step_time_s`) for the speed benchmarks.
+persistent views into MjData (attribute lookups cost about a microsecond each). The sensors are
+computed in a period's last step only (`mjDSBL_SENSOR` over the others): a period is read
+once, after its last step, and MuJoCo's force and torque sensors cost a pass of
+`mj_rnePostConstraint` each step (0.8 us of a 21 us contact step); nothing of the dynamics
+reads them. The time spent inside mj_step is kept (`step_time_s`) for the speed benchmarks.
 """
 
 from __future__ import annotations
@@ -30,6 +33,7 @@ from screwbench.units import whole_steps
 HEALTH_EVERY = 25  # control periods between checks for MuJoCo warnings and non-finite state
 _STATE = mujoco.mjtState.mjSTATE_INTEGRATION  # all that the next step depends on
 REACH_CHECK_S = 1e-3  # time between checks that the peg stayed within the pairs' reach
+_SENSOR = int(mujoco.mjtDisableBit.mjDSBL_SENSOR)
 
 
 def health_check(data: mujoco.MjData) -> str:
@@ -114,9 +118,18 @@ class Stepper:
         return ""
 
     def _mj_step(self, n: int) -> None:
-        """`n` MuJoCo steps, timed (`step_time_s`: the raw stepping cost, nothing of Python's)."""
+        """`n` MuJoCo steps, the sensors computed in the last only (module docstring), timed
+        (`step_time_s`: the raw stepping cost, nothing of Python's)."""
         t0 = time.perf_counter()
-        mujoco.mj_step(self.model, self.data, nstep=n)
+        m, d, opt = self.model, self.data, self._opt
+        flags = opt.disableflags
+        if n > 1:
+            opt.disableflags = flags | _SENSOR
+            try:
+                mujoco.mj_step(m, d, n - 1)
+            finally:
+                opt.disableflags = flags
+        mujoco.mj_step(m, d, 1)
         self.step_time_s += time.perf_counter() - t0
 
     def _step_pruned(self, stages) -> None:
@@ -131,20 +144,33 @@ class Stepper:
         chunk = max(1, int(REACH_CHECK_S / self._timestep_s + 1e-9))
         outran = stages.reach.guard(d)
         step, clock, spent, done = mujoco.mj_step, time.perf_counter, 0.0, 0
-        while done < substeps:
-            n = min(chunk, substeps - done)
-            t0 = clock()
-            step(m, d, n)
-            spent += clock() - t0
-            done += n
-            if outran():
-                self.step_time_s += spent
-                mujoco.mj_setState(m, d, self._state, _STATE)
-                self._warning_number[:] = self._warnings
-                stages.act_all()
-                self._mj_step(self.substeps)
-                self.repeated_periods += 1
-                return
+        opt = self._opt
+        flags = opt.disableflags
+        opt.disableflags = flags | _SENSOR  # the sensors in the period's last step only
+        try:
+            while done < substeps:
+                n = min(chunk, substeps - done)
+                t0 = clock()
+                if done + n < substeps:
+                    step(m, d, n)
+                else:
+                    if n > 1:
+                        step(m, d, n - 1)
+                    opt.disableflags = flags
+                    step(m, d, 1)
+                spent += clock() - t0
+                done += n
+                if outran():
+                    opt.disableflags = flags
+                    self.step_time_s += spent
+                    mujoco.mj_setState(m, d, self._state, _STATE)
+                    self._warning_number[:] = self._warnings
+                    stages.act_all()
+                    self._mj_step(self.substeps)
+                    self.repeated_periods += 1
+                    return
+        finally:
+            opt.disableflags = flags
         self.step_time_s += spent
 
     def _substeps(self) -> int:
