@@ -1,13 +1,15 @@
 """Convergence of the Table 5 result in every numerical device (`studies.convergence`).
 
 Runs scenarios/table5.yaml linear and screw at r/h 1 and 2 on drawn repeats (seeds 0..N-1) for
-every setting of every device (mass scaling, timestep, control period, impratio, the friction
-reference, noslip, the contact's time constant, the hole's facets) and prints, per device, the
+every setting of every device (mass scaling, timestep, the mouth's timestep, impratio, the friction
+reference, noslip, the contact's time constant, the hole's facets, the tip mesh's facets; or of
+the `--device` named) and prints, per device, the
 default against its most refined setting: the change of R'_Fz (pp), of the linear F_z (%) and
 of the chamfer-crossing peak |F| (%), and whether that is within the limits (0.3 pp, 2 %, 15 %),
 all measured in this run. `--json FILE` writes every setting's numbers and the verdicts.
 
 Run: python scripts/bench_convergence.py [--seeds 6] [--workers 2] [--json conv.json]
+     python scripts/bench_convergence.py --device "tip mesh facets (256)"
 (about 10 min on 2 cores with 6 seeds)
 """
 
@@ -38,12 +40,19 @@ def main() -> None:
     parser.add_argument("--seeds", type=int, default=6, help="drawn repeats (at least 5)")
     parser.add_argument("--workers", type=int, default=None)
     parser.add_argument("--json", type=Path, help="write the numbers and verdicts here")
+    parser.add_argument(
+        "--device",
+        action="append",
+        choices=list(DEVICES),
+        metavar="NAME",
+        help="only this device (repeatable; default every one): " + "; ".join(DEVICES),
+    )
     args = parser.parse_args()
     start = time.perf_counter()
     with tempfile.TemporaryDirectory() as tmp:
         rows = run_jobs(
             SCENARIO,
-            convergence_jobs(args.seeds),
+            convergence_jobs(args.seeds, args.device),
             Path(tmp) / "sweep",
             workers=args.workers,
             writers=None,

@@ -4,12 +4,15 @@ any new peg geometry is proven both ways before the cell relies on it)."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import mujoco
 import numpy as np
 import pytest
 
+from conftest import cached_cell
+from screwbench.cell.check import ideal_config
 from screwbench.cell.friction_probe import screw_slide
 from screwbench.cell.probe import _translation, place_tool
 
@@ -64,6 +67,25 @@ def test_the_tip_chamfer_is_parallel_to_the_hole_chamfer(irb_cell):
     n = cfg.hole_facets
     nearest = min(_distance(irb_cell, data, "peg_tip", f"chamfer_{i}") for i in range(n))
     assert nearest == pytest.approx(gap * math.cos(cfg.hole_chamfer_angle_rad), abs=1e-8)
+
+
+@pytest.mark.parametrize("facets", [64, 256, 1024])
+def test_the_tip_mesh_facets_set_its_resolution(facets):
+    # `cell.peg_tip_facets` (a numerical device): rings of that many vertices, circumscribed,
+    # so the chamfer's gap of the test above is met to within r (sec(pi / n) - 1) cos 45 deg.
+    cfg = dataclasses.replace(ideal_config("irb1200_5_09"), peg_tip_facets=facets)
+    cell = cached_cell(cfg)
+    m, data = cell.model, cell.make_data()
+    mesh = m.geom_dataid[m.geom("peg_tip").id]
+    assert m.mesh_vertnum[mesh] % facets == 0 and m.mesh_vertnum[mesh] // facets >= 3
+    z_tip, ledge = -0.2e-3, 50e-6
+    _place(cell, data, depth=z_tip)
+    gap = (cfg.radial_clearance_m + ledge + cfg.peg_chamfer_m - z_tip) * math.cos(
+        cfg.hole_chamfer_angle_rad
+    )
+    nearest = min(_distance(cell, data, "peg_tip", f"chamfer_{i}") for i in range(cfg.hole_facets))
+    bulge = 0.5 * cfg.peg_diameter_m * (1 / math.cos(math.pi / facets) - 1)
+    assert gap - bulge - 1e-8 <= nearest <= gap + 1e-8
 
 
 @pytest.mark.parametrize("tilt_deg", [0.3, 0.5, 1.0])

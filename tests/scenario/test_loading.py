@@ -37,8 +37,12 @@ def _stats(values) -> list[float]:
 
 
 # The elastic bore's patch mass changed on purpose (0.3 -> 0.003 kg: heavy patches chattered
-# off a sliding peg, docs/experiments.md): those scenarios are compared at the old mass.
-THEN = {"interference": ["interference.patch_mass_kg=0.3"]}
+# off a sliding peg, docs/experiments.md): those scenarios are compared at the old mass. So did
+# the chamfered tip mesh's facets (512 -> 256, converged: docs/cell_parameters.md).
+THEN = {
+    "interference": ["interference.patch_mass_kg=0.3"],
+    "clearance": ["cell.peg_tip_facets=512"],
+}
 
 
 def _resolved(path: Path) -> dict[str, list[float]]:

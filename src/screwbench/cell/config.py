@@ -132,6 +132,12 @@ class CellConfig:
         peg_edge_round_m: radius of the broken edge between tip chamfer and side (a machined
             edge is never sharp; assumption 0.1 mm, range 0.05-0.2 mm).
         peg_density_kg_m3: peg material density (aluminium 2700).
+        peg_tip_facets: faces around the axis of the chamfered tip's convex mesh (circumscribed:
+            its vertices r (sec(pi / n) - 1) outside the round, 1.1 um at 256); a numerical
+            device, chosen for speed where it is converged: the mouth stage's narrow phase
+            grows with it (a mouth crossing steps 1.5x faster at 256 than at 512), and 256
+            against 1024 moves R'_Fz by 0.01 pp, the linear F_z by 0 and the chamfer peak by
+            1.7 % (`python scripts/bench_convergence.py --device "tip mesh facets (256)"`).
         hole_diameter_m: bore diameter (paper: 30.00 mm).
         hole_depth_m: bore depth below the chamfer (paper: 60 mm).
         hole_chamfer_m: radial size of the hole chamfer.
@@ -187,6 +193,7 @@ class CellConfig:
     peg_chamfer_angle_rad: float = param(45.0, "deg", gt=0, lt=90)
     peg_edge_round_m: float = param(0.1, "mm", ge=0)
     peg_density_kg_m3: float = param(2700.0, "kg/m^3", gt=0)
+    peg_tip_facets: int = param(256, ge=16)
     hole_diameter_m: float = param(30.0, "mm", gt=0)
     hole_depth_m: float = param(60.0, "mm", gt=0)
     hole_chamfer_m: float = param(1.0, "mm", gt=0)

@@ -99,8 +99,6 @@ def add_peg_geoms(
 
 
 TIP_SIDE_M = 0.05e-3  # how far above the rim the tip mesh reaches (the cylinder takes over)
-TIP_FACETS = 512  # faces of the tip mesh: circumscribed, its vertices r (sec(pi / 512) - 1)
-# = 0.28 um outside the peg where the round meets the side
 
 
 def _tip_profile(cfg: CellConfig) -> list[tuple[float, float]]:
@@ -124,7 +122,7 @@ def _tip_profile(cfg: CellConfig) -> list[tuple[float, float]]:
 
 def _tip_vertices(cfg: CellConfig, T_err: np.ndarray) -> np.ndarray:
     """Vertices (peg body frame) of the tip mesh: rings of `_tip_profile`, circumscribed."""
-    n, L = TIP_FACETS, cfg.peg_length_m
+    n, L = cfg.peg_tip_facets, cfg.peg_length_m
     angles = math.pi / n + 2.0 * math.pi * np.arange(n) / n
     sec = 1.0 / math.cos(math.pi / n)
     rings = [

@@ -81,29 +81,38 @@ DEVICES: dict[str, Device] = {
         {"64 facets": ["cell.hole_facets=64"], "128 facets": ["cell.hole_facets=128"]},
         "128 facets",
     ),
+    # the mouth's narrow phase is the tip mesh against the chamfer: its cost grows with the
+    # facets (a mouth crossing steps x1.5 faster at 256 than at 512, measured)
+    "tip mesh facets (256)": Device(
+        {
+            "512 tip facets": ["cell.peg_tip_facets=512"],
+            "1024 tip facets": ["cell.peg_tip_facets=1024"],
+        },
+        "1024 tip facets",
+    ),
     "mass scaling (off; on: the old 20 / 25 Hz)": Device(
         {"mass scaling 20 / 25 Hz": MASS_SCALED}, DEFAULT
     ),
 }
 
 
-def settings() -> dict[str, list[str]]:
-    """Every setting of every device, the default once."""
+def settings(devices: list[str] | None = None) -> dict[str, list[str]]:
+    """Every setting of every device (or of `devices`, by name), the default once."""
     out: dict[str, list[str]] = {DEFAULT: []}
-    for device in DEVICES.values():
-        out.update(device.settings)
+    for name in devices or DEVICES:
+        out.update(DEVICES[name].settings)
     return out
 
 
-def convergence_jobs(seeds: int) -> list[Job]:
-    """One job per setting, case and seed."""
+def convergence_jobs(seeds: int, devices: list[str] | None = None) -> list[Job]:
+    """One job per setting (of every device, or of `devices`), case and seed."""
     return [
         Job(
             f"s{i:02d}_c{j}_rep{seed}",
             (*ov, *case, f"run.seed={seed}"),
             {"setting": name, "case": cname, "seed": seed},
         )  # fmt: skip
-        for i, (name, ov) in enumerate(settings().items())
+        for i, (name, ov) in enumerate(settings(devices).items())
         for j, (cname, case) in enumerate(CASES.items())
         for seed in range(seeds)
     ]
@@ -138,11 +147,13 @@ def measure(rows: list[dict[str, Any]]) -> dict[str, dict[str, Any]]:
 
 
 def verdicts(measured: dict[str, dict[str, Any]]) -> dict[str, dict[str, Any]]:
-    """Per device: the default against its most refined setting, and whether it is within
-    `LIMITS`."""
+    """Per device measured: the default against its most refined setting, and whether it is
+    within `LIMITS`."""
     base = measured[DEFAULT]
     out = {}
     for name, device in DEVICES.items():
+        if not set(device.settings) <= set(measured):
+            continue  # not in this study (`convergence_jobs(..., devices)`)
         if device.refined == DEFAULT:  # the default is the limit: what switching it on moves
             other = measured[next(iter(device.settings))]
             out[name] = {"refined": DEFAULT, **_moves(other, base), "converged": True}
