@@ -114,7 +114,7 @@ def test_arm_meets_the_table_when_a_link_comes_near(irb_cell):
     """Far: the arm's contype is off; lowered towards the table: on again, before the gap
     closes, and a link driven into the table makes a contact with it."""
     cell, m = irb_cell, irb_cell.model
-    reach = workload.TableReach(m, *_arm_and_table(m))
+    reach = workload.TableReach.of(m, ARM_CONTYPE)
     d = cell.make_data()
     try:
         reach.update(d, 0.012)
@@ -142,18 +142,12 @@ def test_arm_meets_the_table_when_a_link_comes_near(irb_cell):
     assert reach.acting and (m.geom_contype[reach.arm_geoms] == ARM_CONTYPE).all()
 
 
-def _arm_and_table(m):
-    return np.flatnonzero(m.geom_contype & ARM_CONTYPE), np.flatnonzero(
-        m.geom_conaffinity & ARM_CONTYPE
-    )
-
-
 def test_a_moving_link_waits_less():
     """The recheck comes sooner the faster the arm moves: at 1 m/s a 12 ms period spends 36 mm
     of slack, so a link 0.14 m above the table is checked every period or two."""
     cell = cached_cell(CellConfig())
     m = cell.model
-    reach = workload.TableReach(m, *_arm_and_table(m))
+    reach = workload.TableReach.of(m, ARM_CONTYPE)
     d = cell.make_data()
     try:
         reach.update(d, 0.012)

@@ -121,16 +121,22 @@ class Stepper:
         """`n` MuJoCo steps, the sensors computed in the last only (module docstring), timed
         (`step_time_s`: the raw stepping cost, nothing of Python's)."""
         t0 = time.perf_counter()
-        m, d, opt = self.model, self.data, self._opt
-        flags = opt.disableflags
+        self._steps_read_last(n, self._opt.disableflags)
+        self.step_time_s += time.perf_counter() - t0
+
+    def _steps_read_last(self, n: int, flags: int) -> None:
+        """`n` MuJoCo steps with the sensors off in all but the last; MuJoCo's disable flags
+        are left at `flags` (the caller's, before any sensor was switched off)."""
+        opt = self._opt
         if n > 1:
             opt.disableflags = flags | _SENSOR
             try:
-                mujoco.mj_step(m, d, n - 1)
+                mujoco.mj_step(self.model, self.data, n - 1)
             finally:
                 opt.disableflags = flags
-        mujoco.mj_step(m, d, 1)
-        self.step_time_s += time.perf_counter() - t0
+        else:
+            opt.disableflags = flags
+        mujoco.mj_step(self.model, self.data, 1)
 
     def _step_pruned(self, stages) -> None:
         """One period with some staged pairs off as out of reach: in chunks of
@@ -154,10 +160,7 @@ class Stepper:
                 if done + n < substeps:
                     step(m, d, n)
                 else:
-                    if n > 1:
-                        step(m, d, n - 1)
-                    opt.disableflags = flags
-                    step(m, d, 1)
+                    self._steps_read_last(n, flags)
                 spent += clock() - t0
                 done += n
                 if outran():
