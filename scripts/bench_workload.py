@@ -6,7 +6,8 @@ realtime factor end to end and inside mj_step of each variant, best of `--rounds
 rounds (these machines are noisy: the variants alternate within each round), and each one's
 ratio to the variant with every computation left out. The variants put back, one at a time:
 the static bodies' kinematics (MuJoCo's sleep filter off), the collision bits that match
-nothing, the arm's table test every step, the sensors in every step. The results are the same
+nothing, the arm's table test every step, the sensors in every step, the switched-off pairs'
+tests on their peg side (`cell.stages`: only the fixture side parked). The results are the same
 in all of them (scripts/check_identical.py); only the time moves.
 
 Run: python scripts/bench_workload.py [--rounds 5] [--depth-mm 12]
@@ -22,6 +23,7 @@ from unittest import mock
 
 import screwbench.cell.build as build
 import screwbench.cell.handle as handle
+import screwbench.cell.stages as stages
 import screwbench.cell.stepping as stepping
 from screwbench import load_scenario, run_scenario
 
@@ -36,6 +38,17 @@ def _no_table_reach(model, arm_contype):
     return None
 
 
+def _peg_side_unparked() -> mock._patch:
+    """Switched-off pairs keep their peg geom (only the fixture side parked, as before)."""
+    init = stages.PairSwitch.__init__
+
+    def patched(self, *args, **kwargs):
+        init(self, *args, **kwargs)
+        self.peg_parking = self.pegs
+
+    return mock.patch.object(stages.PairSwitch, "__init__", patched)
+
+
 PUT_BACK: dict[str, Callable[[], mock._patch]] = {
     "static bodies stepped": lambda: mock.patch.object(
         build, "skip_static_bodies", lambda spec: None
@@ -43,6 +56,7 @@ PUT_BACK: dict[str, Callable[[], mock._patch]] = {
     "unmatched bits kept": lambda: mock.patch.object(build, "clear_unmatched_bits", lambda m: None),
     "arm/table every step": lambda: mock.patch.object(handle.TableReach, "of", _no_table_reach),
     "sensors every step": lambda: mock.patch.object(stepping, "_SENSOR", 0),
+    "parked pairs' peg side": _peg_side_unparked,
 }
 VARIANTS = {"all left out": [], **{k: [k] for k in PUT_BACK}, "none left out": list(PUT_BACK)}
 

@@ -49,8 +49,8 @@ def _bounds_and_distances(cell, data):
     gap = st.reach.bound(tip, axis)
     dist = np.array(
         [
-            mujoco.mj_geomDistance(m, data, m.pair_geom1[p], st.partners[j], 3e-3, None)
-            for j, p in enumerate(st.pair_ids)
+            mujoco.mj_geomDistance(m, data, st.pegs[j], st.partners[j], 3e-3, None)
+            for j in range(len(st.pair_ids))
         ]
     )
     return gap, dist

@@ -1,6 +1,7 @@
 """What MuJoCo may leave out of a step (`cell.workload`): clearing unmatched collision bits
 keeps every geom pair MuJoCo tests; the sleep filter skips the static bodies and freezes no
-tree; the arm/table gap is a lower bound of `mj_geomDistance` and switches the arm's contacts
+tree; a switched-off pair joins two static geoms out of each other's reach; the arm/table gap is a
+lower bound of `mj_geomDistance` and switches the arm's contacts
 back on before a link reaches the table; a period's sensors, computed in its last step only,
 read as with every step computing them."""
 
@@ -12,10 +13,12 @@ import numpy as np
 from conftest import cached_cell
 from screwbench import CellConfig
 from screwbench.cell import workload
+from screwbench.cell.motion import press_against_wall
 from screwbench.cell.stepping import Stepper
 from screwbench.robots.arm_builder import ARM_CONTYPE
 
 _SLEEP = int(mujoco.mjtEnableBit.mjENBL_SLEEP)
+_STATE = mujoco.mjtState.mjSTATE_INTEGRATION
 
 
 def _tested_pairs(contype: np.ndarray, conaffinity: np.ndarray) -> set[tuple[int, int]]:
@@ -187,3 +190,45 @@ def test_a_period_reads_its_sensors_as_if_every_step_computed_them():
         assert np.array_equal(a.qpos, b.qpos)
     assert not m.opt.disableflags & int(mujoco.mjtDisableBit.mjDSBL_SENSOR)
     assert np.abs(a.sensordata).max() > 0
+
+
+def test_a_switched_off_pair_joins_two_static_geoms_out_of_reach():
+    """A pair switched off points both its geoms at the parking boxes (`cell.stages`): two
+    static bodies, which MuJoCo's sleep filter drops before the pair's bounding-sphere test,
+    20 m apart, so that without the filter that test still drops the pair: a peg pressed on
+    the wall makes the same contacts and the same motion with the filter off as on."""
+    cell = cached_cell(CellConfig())
+    m, st = cell.model, cell.stages
+    d = cell.make_data()
+    press_against_wall(cell, d, 20.0, 0.01)
+    cell.stage_contacts(d)  # every pair of the side stage
+    mujoco.mj_step(m, d, 300)
+    cell.stage_contacts(d, 0.012)  # only those the peg can reach in a period
+    flags = m.opt.enableflags
+    try:
+        on, off = st.acting, ~st.acting
+        assert off.sum() > 100 and on.any()
+        g1, g2 = m.pair_geom1[st.pair_ids], m.pair_geom2[st.pair_ids]
+        assert np.array_equal(g1[on], st.pegs[on]) and np.array_equal(g2[on], st.partners[on])
+        assert set(zip(g1[off].tolist(), g2[off].tolist(), strict=True)) == {
+            (st.peg_parking, st.parking)
+        }
+        parked = [st.peg_parking, st.parking]
+        assert (m.body_weldid[m.geom_bodyid[parked]] == 0).all()  # welded to the world
+        assert mujoco.mj_geomDistance(m, d, *parked, 50.0, None) > 19.0
+        state = np.empty(mujoco.mj_stateSize(m, _STATE))
+        mujoco.mj_getState(m, d, state, _STATE)
+        runs = []
+        for sleep in (True, False):
+            m.opt.enableflags = flags if sleep else flags & ~_SLEEP
+            e = mujoco.MjData(m)  # (not `make_data`: it stages the pairs for home)
+            mujoco.mj_setState(m, e, state, _STATE)
+            mujoco.mj_step(m, e, 24)  # a control period
+            pairs = sorted(zip(e.contact.geom1.tolist(), e.contact.geom2.tolist(), strict=True))
+            runs.append((pairs, e.qpos.copy(), e.efc_force.copy()))
+        (pairs_on, q_on, f_on), (pairs_off, q_off, f_off) = runs
+        assert pairs_on and pairs_on == pairs_off
+        assert np.array_equal(q_on, q_off) and np.array_equal(f_on, f_off)
+    finally:
+        m.opt.enableflags = flags
+        cell.stage_contacts(d)

@@ -16,7 +16,12 @@ from screwbench.cell.fixtures import FIXTURES
 from screwbench.cell.frames import error_transform, pose
 from screwbench.cell.hertz import conformal_radius_m
 from screwbench.cell.peg import PegGeoms
-from screwbench.cell.stages import PARKING_GEOM, PARKING_POS_M
+from screwbench.cell.stages import (
+    PARKING_GEOM,
+    PARKING_POS_M,
+    PEG_PARKING_GEOM,
+    PEG_PARKING_POS_M,
+)
 from screwbench.robots import RobotProfile, arm_builder
 
 
@@ -66,15 +71,16 @@ def add_fixture(
     staged = None
     if peg.tip is not None and found.bore_top_m is not None:
         staged = {**groups, "bore_top_m": found.bore_top_m}
-        spec.worldbody.add_geom(  # where the stages point the pairs they switch off
-            name=PARKING_GEOM,
-            type=mujoco.mjtGeom.mjGEOM_BOX,
-            size=[1e-3] * 3,
-            pos=PARKING_POS_M,
-            contype=0,
-            conaffinity=0,
-            group=5,
-        )
+        for name, pos in ((PARKING_GEOM, PARKING_POS_M), (PEG_PARKING_GEOM, PEG_PARKING_POS_M)):
+            spec.worldbody.add_geom(  # where the stages point the pairs they switch off
+                name=name,
+                type=mujoco.mjtGeom.mjGEOM_BOX,
+                size=[1e-3] * 3,
+                pos=pos,
+                contype=0,
+                conaffinity=0,
+                group=5,
+            )
     table_top = profile.work_point_m[2] - cfg.hole_depth_m - 0.01
     spec.worldbody.add_geom(
         name="table",

@@ -20,9 +20,13 @@ pairs by depth and tilt keeps every contact on the real geometry:
   theta to the bore (0.6 um at 0.5 deg, 2.3 um at 1 deg, 15 um at 2.6 deg); the capsule acts while
   that is below `PHANTOM_FRACTION` of the radial clearance, the cylinder beyond.
 
-A pair is switched off by pointing it at a parking geom 10 m away (`PARKING_GEOM`: MuJoCo's
-bounding-sphere filter then skips it before the narrow phase; a negative margin does not, the
-narrow phase still runs and reports the contact). Within the stage's groups, a caller that says
+A pair is switched off by pointing both its geoms at parking geoms, static boxes 10 m from the
+cell and 20 m apart (`PARKING_GEOM`, `PEG_PARKING_GEOM`): MuJoCo's sleep filter (on in every
+cell: `cell.workload`) drops a pair of two bodies that are not awake before anything else
+(`filterCollisionPair` in engine_collision_driver.c), and without it the bounding-sphere test
+still drops it before the narrow phase (a negative margin does not: the narrow phase runs and
+reports the contact). Parking the peg's side as well saves the 192 parked pairs' margin and
+sphere tests, ~1.5 us of a 10-18 us step. Within the stage's groups, a caller that says
 when it will next call (`Stepper`: every control period) gets only the pairs the peg can reach
 before then (`cell.reach`: the facets beside the peg). `ContactStages.update` writes the pairs
 only when the set changes.
@@ -46,6 +50,8 @@ PHANTOM_FRACTION = 0.05
 RESELECT_PERIODS = 10  # a selection of reachable pairs is redone at least this often
 PARKING_GEOM = "pair_parking"  # where switched-off pairs point (added by `cell.build`)
 PARKING_POS_M = (10.0, 10.0, 10.0)
+PEG_PARKING_GEOM = "pair_parking_peg"  # where switched-off pairs point their peg side
+PEG_PARKING_POS_M = (-10.0, 10.0, 10.0)  # 20 m from `PARKING_POS_M`: never within a margin
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -91,7 +97,7 @@ class PairSwitch:
     those the peg can reach before the next call (`cell.reach`).
 
     Args:
-        model: the compiled cell (its `pair_geom2` is what is switched).
+        model: the compiled cell (its `pair_geom1` and `pair_geom2` are what is switched).
         pair_ids: the pairs it switches.
         reach: the distance bounds of those pairs (None: no pruning).
     """
@@ -101,8 +107,10 @@ class PairSwitch:
     ) -> None:
         self.model, self.reach = model, reach
         self.pair_ids = np.asarray(pair_ids, dtype=int)
+        self.pegs = model.pair_geom1[self.pair_ids].copy()
         self.partners = model.pair_geom2[self.pair_ids].copy()
         self.parking = model.geom(PARKING_GEOM).id
+        self.peg_parking = model.geom(PEG_PARKING_GEOM).id
         self.active: tuple[bool, bool, bool] | None = None  # a stage, for subclasses with one
         self.acting = np.ones(len(self.pair_ids), dtype=bool)  # per pair of `pair_ids`
         self.pruned = False  # whether a candidate is off as out of the peg's reach
@@ -156,6 +164,7 @@ class PairSwitch:
         self.acting = acting
         if self._written is not None and np.array_equal(acting, self._written):
             return
+        self.model.pair_geom1[self.pair_ids] = np.where(acting, self.pegs, self.peg_parking)
         self.model.pair_geom2[self.pair_ids] = np.where(acting, self.partners, self.parking)
         self._written = acting
 
@@ -164,7 +173,7 @@ class ContactStages(PairSwitch):
     """The pair groups of a chamfered peg and the rule that switches them (module docstring).
 
     Args:
-        model: the compiled cell (its `pair_geom2` is what is switched).
+        model: the compiled cell (its `pair_geom1` and `pair_geom2` are what is switched).
         geometry: peg and bore dimensions.
         mouth, capsule, cylinder: pair ids of the three groups.
         tip_site, T_world_hole: where the peg's end face is, and the bore's frame.
