@@ -1,12 +1,13 @@
 """Raw speed of the cell: microseconds per mj_step in free space and in wall contact.
 
 Prints, from one run on this machine: us per step for the arm holding still above the hole
-and for the peg pressed against the bore wall (20 N), with every side pair evaluated and with
-only those the peg can reach within a control period (`cell.reach`, and the arm's table test
-off while no link can reach the table: `cell.workload`), then the same pressed peg stepped by
-control periods through the `Stepper` as a run steps it (the sensors computed in each period's
-last step only; the time inside mj_step), and the realtime factor (timestep / step time) of
-each. With `--against REV` it measures the cell of that git revision too, in the same run (a
+(switched as a run has it there: no staged pair acts, the arm's table test is off) and for the
+peg pressed against the bore wall (20 N), with every side pair evaluated and with only those
+the peg can reach within a control period (`cell.reach`, and the arm's table test off while no
+link can reach the table: `cell.workload`), then the same pressed peg stepped by control
+periods through the `Stepper` as a run steps it (the sensors computed in each period's last
+step only; the time inside mj_step), and the realtime factor (timestep / step time) of each.
+With `--against REV` it measures the cell of that git revision too, in the same run (a
 temporary worktree; three interleaved rounds each, best of each), and prints each line's cost
 in both trees and their ratio.
 
@@ -114,6 +115,9 @@ def main() -> None:
     dt = m.opt.timestep
 
     free = cell.make_data()
+    # as a run has it above the hole: every staged pair and the arm's table test off (no link
+    # can reach the table within a period), the same switching the pressed lines get below
+    cell.stage_contacts(free, 0.012)
     t_free = _time_steps(m, free, args.steps)
 
     pressed = cell.make_data()

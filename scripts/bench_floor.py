@@ -15,8 +15,9 @@ Prints, measured in this one run:
   (each `results.csv`) and in all: runs, simulated seconds, the runs' wall time, and two
   floors with Python taken off entirely, on 2 cores (the measured 2-process speed-up): the
   physics as it is (the runs' time inside mj_step, from their `summary.json`, where every run
-  wrote one) and every step at the free-space cost (simulated time / the run's step x the free
-  step: a lower bound, the mouth's finer step and every contact left out);
+  wrote one) and every step at the free-space cost (simulated time / Table 5's 0.5 ms step x
+  the free step: a lower bound, the mouth's finer step, every contact and any finer step of
+  another experiment left out);
 - with `--jam N`: the jam study's first N draws x 3 strategies run one after another in this
   process: the share of mj_step in their time and the same two floors in runs per minute.
 
@@ -32,6 +33,7 @@ import json
 import math
 import multiprocessing as mp
 import time
+import warnings
 from pathlib import Path
 
 import mujoco
@@ -40,6 +42,7 @@ import numpy as np
 
 from screwbench import build_cell, run_scenario
 from screwbench.cell.motion import press_against_wall
+from screwbench.errors import ScrewConstraintWarning
 from screwbench.scenario import load_scenario
 from screwbench.studies.random_sweep import load_sweep_file, random_jobs
 
@@ -181,11 +184,11 @@ def _family(folder: Path) -> dict[str, float]:
     with (folder / "results.csv").open() as f:
         rows = list(csv.DictReader(f))
     steps = [json.loads(p.read_text()).get("mj_step_time_s") for p in folder.rglob("summary.json")]
-    complete = len(steps) == len(rows) and None not in steps
+    complete = len(steps) == len(rows) and None not in steps  # else not every run's is known
     return {
         "runs": len(rows),
-        "sim": sum(float(r["sim_time_s"] or 0.0) for r in rows),
-        "wall": sum(float(r["wall_time_s"] or 0.0) for r in rows),
+        "sim": sum(float(r.get("sim_time_s") or 0.0) for r in rows),
+        "wall": sum(float(r.get("wall_time_s") or 0.0) for r in rows),
         "step": sum(steps) if complete else math.nan,
     }
 
@@ -193,10 +196,11 @@ def _family(folder: Path) -> dict[str, float]:
 def _floor_line(label: str, t: dict[str, float], free_step_s: float, speedup: float) -> str:
     free = t["sim"] / DT_S * free_step_s / speedup
     physics = t["step"] / speedup
-    as_is = "not recorded" if math.isnan(physics) else f"{physics:.0f} s"
+    as_is = "not recorded for every run" if math.isnan(physics) else f"{physics:.0f} s"
+    realtime = t["sim"] / t["wall"] if t["wall"] > 0 else math.nan
     return (
         f"{label}: {t['runs']:.0f} runs, {t['sim']:.0f} s simulated, {t['wall']:.0f} s of run "
-        f"wall time ({t['sim'] / t['wall']:.1f}x realtime); with no Python, on 2 cores: "
+        f"wall time ({realtime:.1f}x realtime); with no Python, on 2 cores: "
         f"{as_is} with the physics as it is, {free:.0f} s with every step at the "
         "free-space cost"
     )
@@ -224,11 +228,22 @@ def jam_floor(draws: int, free_step_s: float, speedup: float) -> None:
     t = {"runs": len(jobs), "sim": 0.0, "wall": 0.0, "step": 0.0}
     statuses: dict[str, int] = {}
     for job in jobs:
-        s = run_scenario(load_scenario(sweep.scenario, list(job.overrides))).summary
+        with warnings.catch_warnings():  # (the sweep's own validation shows them once)
+            warnings.simplefilter("ignore", ScrewConstraintWarning)
+            scenario = load_scenario(job.scenario or sweep.scenario, list(job.overrides))
+        try:
+            s = run_scenario(scenario).summary
+        except Exception as exc:  # a failing run is counted, its time left out
+            key = f"failed ({type(exc).__name__})"
+            statuses[key] = statuses.get(key, 0) + 1
+            continue
         t["sim"] += s["sim_time_s"]
         t["wall"] += s["wall_time_s"]
         t["step"] += s["mj_step_time_s"]
         statuses[s["status"]] = statuses.get(s["status"], 0) + 1
+    if not t["step"]:
+        print(f"jam study, first {draws} draws: no run finished ({statuses})")
+        return
     per_run = 60.0 * t["runs"] / t["wall"]
     print(
         f"jam study, first {draws} draws ({t['runs']} runs, {statuses}) in one process: "
@@ -241,17 +256,31 @@ def jam_floor(draws: int, free_step_s: float, speedup: float) -> None:
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--steps", type=int, default=3000)
-    parser.add_argument("--results", type=Path, nargs="*", default=[])
+    parser = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    parser.add_argument("--steps", type=int, default=3000, help="steps per timing (default 3000)")
+    parser.add_argument(
+        "--results", type=Path, nargs="*", default=[], help="sweep or report output folders"
+    )
     parser.add_argument("--jam", type=int, default=0, metavar="N", help="the jam study's N draws")
+    parser.add_argument(
+        "--speedup",
+        type=float,
+        metavar="X",
+        help="take this 2-core speed-up instead of measuring it (skips the scaling and the two "
+        "runs at once)",
+    )
     args = parser.parse_args()
-    speedup = scaling(args.steps)
-    runs_at_once()
+    if args.speedup is None:
+        speedup = scaling(args.steps)["pressed on the wall"]
+        runs_at_once()
+    else:
+        speedup = args.speedup
     free_step_s = ceiling(args.steps)
-    floors(args.results, free_step_s, speedup["pressed on the wall"])
+    floors(args.results, free_step_s, speedup)
     if args.jam:
-        jam_floor(args.jam, free_step_s, speedup["pressed on the wall"])
+        jam_floor(args.jam, free_step_s, speedup)
 
 
 if __name__ == "__main__":

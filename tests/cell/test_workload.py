@@ -196,7 +196,9 @@ def test_a_switched_off_pair_joins_two_static_geoms_out_of_reach():
     """A pair switched off points both its geoms at the parking boxes (`cell.stages`): two
     static bodies, which MuJoCo's sleep filter drops before the pair's bounding-sphere test,
     20 m apart, so that without the filter that test still drops the pair: a peg pressed on
-    the wall makes the same contacts and the same motion with the filter off as on."""
+    the wall makes the same contacts and the same motion with the filter off as on. With a
+    margin that reaches across the 20 m, the parked pairs make contacts only with the filter
+    off: the filter is what drops them, before their margin and sphere tests."""
     cell = cached_cell(CellConfig())
     m, st = cell.model, cell.stages
     d = cell.make_data()
@@ -204,12 +206,13 @@ def test_a_switched_off_pair_joins_two_static_geoms_out_of_reach():
     cell.stage_contacts(d)  # every pair of the side stage
     mujoco.mj_step(m, d, 300)
     cell.stage_contacts(d, 0.012)  # only those the peg can reach in a period
-    flags = m.opt.enableflags
+    flags, margins = m.opt.enableflags, m.pair_margin[st.pair_ids].copy()
     try:
         on, off = st.acting, ~st.acting
         assert off.sum() > 100 and on.any()
         g1, g2 = m.pair_geom1[st.pair_ids], m.pair_geom2[st.pair_ids]
         assert np.array_equal(g1[on], st.pegs[on]) and np.array_equal(g2[on], st.partners[on])
+        assert (m.geom_bodyid[st.pegs] == m.site_bodyid[st.tip_site]).all()  # the peg's geoms
         assert set(zip(g1[off].tolist(), g2[off].tolist(), strict=True)) == {
             (st.peg_parking, st.parking)
         }
@@ -218,17 +221,23 @@ def test_a_switched_off_pair_joins_two_static_geoms_out_of_reach():
         assert mujoco.mj_geomDistance(m, d, *parked, 50.0, None) > 19.0
         state = np.empty(mujoco.mj_stateSize(m, _STATE))
         mujoco.mj_getState(m, d, state, _STATE)
-        runs = []
-        for sleep in (True, False):
+
+        def period(sleep: bool) -> tuple[list[tuple[int, int]], np.ndarray, np.ndarray]:
             m.opt.enableflags = flags if sleep else flags & ~_SLEEP
             e = mujoco.MjData(m)  # (not `make_data`: it stages the pairs for home)
             mujoco.mj_setState(m, e, state, _STATE)
             mujoco.mj_step(m, e, 24)  # a control period
             pairs = sorted(zip(e.contact.geom1.tolist(), e.contact.geom2.tolist(), strict=True))
-            runs.append((pairs, e.qpos.copy(), e.efc_force.copy()))
-        (pairs_on, q_on, f_on), (pairs_off, q_off, f_off) = runs
+            return pairs, e.qpos.copy(), e.efc_force.copy()
+
+        (pairs_on, q_on, f_on), (pairs_off, q_off, f_off) = period(True), period(False)
         assert pairs_on and pairs_on == pairs_off
         assert np.array_equal(q_on, q_off) and np.array_equal(f_on, f_off)
+        m.pair_margin[st.pair_ids[off]] = 100.0  # every parked pair within its margin
+        with_filter, without = period(True)[0], period(False)[0]
+        assert with_filter == pairs_on
+        assert (st.peg_parking, st.parking) in without
     finally:
         m.opt.enableflags = flags
+        m.pair_margin[st.pair_ids] = margins
         cell.stage_contacts(d)

@@ -7,11 +7,13 @@ import json
 import math
 from pathlib import Path
 
+import mujoco
 import numpy as np
 import pytest
 
 from conftest import SCENARIOS, SHORT, SWEEP_FILES, run_cli
 from screwbench.cell import build_cell
+from screwbench.cell.stages import PEG_PARKING_GEOM
 from screwbench.errors import ConfigError, ShadowedScenarioWarning
 from screwbench.scenario import load_scenario, scenario_from_dict
 
@@ -43,6 +45,9 @@ THEN = {
     "interference": ["interference.patch_mass_kg=0.3"],
     "clearance": ["cell.peg_tip_facets=512"],
 }
+# A geom added on purpose: the second parking box, where a switched-off pair points its peg side
+# (cell/stages.py); the geoms' fields are compared without it.
+ADDED_GEOMS = [PEG_PARKING_GEOM]
 
 
 def _resolved(path: Path) -> dict[str, list[float]]:
@@ -50,7 +55,12 @@ def _resolved(path: Path) -> dict[str, list[float]]:
     s = load_scenario(path, THEN.get(s.experiment, []))
     cell = build_cell(s.cell_config())
     m, g, sensor = cell.model, s.controller.gains(), cell.config.sensor
-    out = {f: _stats(getattr(m, f)) for f in MODEL_FIELDS}
+    added = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, name) for name in ADDED_GEOMS]
+    kept = np.setdiff1d(np.arange(m.ngeom), added)
+    out = {
+        f: _stats(getattr(m, f)[kept] if f.startswith("geom_") else getattr(m, f))
+        for f in MODEL_FIELDS
+    }
     out["gravity"] = _stats(m.opt.gravity)
     out["gains"] = _stats(
         [*g.stiffness, *g.damping, *g.reference_wrench, g.period_s, g.insertion_speed_m_s, g.step_s]

@@ -20,16 +20,18 @@ pairs by depth and tilt keeps every contact on the real geometry:
   theta to the bore (0.6 um at 0.5 deg, 2.3 um at 1 deg, 15 um at 2.6 deg); the capsule acts while
   that is below `PHANTOM_FRACTION` of the radial clearance, the cylinder beyond.
 
-A pair is switched off by pointing both its geoms at parking geoms, static boxes 10 m from the
-cell and 20 m apart (`PARKING_GEOM`, `PEG_PARKING_GEOM`): MuJoCo's sleep filter (on in every
-cell: `cell.workload`) drops a pair of two bodies that are not awake before anything else
-(`filterCollisionPair` in engine_collision_driver.c), and without it the bounding-sphere test
-still drops it before the narrow phase (a negative margin does not: the narrow phase runs and
-reports the contact). Parking the peg's side as well saves the 192 parked pairs' margin and
-sphere tests, ~1.5 us of a 10-18 us step. Within the stage's groups, a caller that says
-when it will next call (`Stepper`: every control period) gets only the pairs the peg can reach
-before then (`cell.reach`: the facets beside the peg). `ContactStages.update` writes the pairs
-only when the set changes.
+A pair is switched off by pointing both its geoms at parking geoms, static boxes ~17 m from the
+cell (10 m along each axis) and 20 m apart (`PARKING_GEOM`, `PEG_PARKING_GEOM`): MuJoCo's sleep
+filter (on in every cell: `cell.workload`) drops a pair of two bodies that are not awake before
+anything else (`filterCollisionPair` in engine_collision_driver.c), and without it the
+bounding-sphere test still drops it before the narrow phase (a negative margin does not: the
+narrow phase runs and reports the contact). Parking the peg's side as well saves the parked
+pairs' margin and sphere tests (192 of 193 in free space): the narrow-phase timer went from 2.4
+to 1.0 us a free step.
+
+Within the stage's groups, a caller that says when it will next call (`Stepper`: every control
+period) gets only the pairs the peg can reach before then (`cell.reach`: the facets beside the
+peg). `ContactStages.update` writes the pairs only when the set changes.
 """
 
 from __future__ import annotations
@@ -92,7 +94,7 @@ class StageGeometry:
 
 
 class PairSwitch:
-    """Switches a cell's pairs on and off by pointing them at the parking geom, and within the
+    """Switches a cell's pairs on and off by pointing them at the parking geoms, and within the
     pairs a subclass's rule lets act (`candidates`: `ContactStages`' stage groups), keeps only
     those the peg can reach before the next call (`cell.reach`).
 

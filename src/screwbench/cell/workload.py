@@ -3,7 +3,7 @@ settings): the static bodies' kinematics, collision bits no geom can match, and 
 against the table while no link can reach it.
 
 - Static bodies (`skip_static_bodies`). The hole block (129 geoms), the table and the parking
-  geom are welded to the world; MuJoCo recomputes their poses every step unless its sleep
+  geoms are welded to the world; MuJoCo recomputes their poses every step unless its sleep
   filter is on (`mjENBL_SLEEP`), which computes them at a reset and skips them after. Every
   moving tree (the arm, an elastic bore's patches) is set never to sleep (`mjSLEEP_NEVER`): no
   dynamics is ever frozen. What it assumes: no static body or geom is moved in the model after
