@@ -1,9 +1,9 @@
 """What MuJoCo may leave out of a step (`cell.workload`): clearing unmatched collision bits
 keeps every geom pair MuJoCo tests; the sleep filter skips the static bodies and freezes no
-tree; a switched-off pair joins two static geoms out of each other's reach; the arm/table gap is a
-lower bound of `mj_geomDistance` and switches the arm's contacts
-back on before a link reaches the table; a period's sensors, computed in its last step only,
-read as with every step computing them."""
+tree; a switched-off pair joins two static geoms out of each other's reach; the arm/table gap
+is a lower bound of `mj_geomDistance` and switches the arm's contacts back on before a link
+reaches the table; a period's sensors, computed in its last step only, read as with every step
+computing them."""
 
 from __future__ import annotations
 
