@@ -1,7 +1,8 @@
 """Only the pairs the peg can reach (`cell.reach`): the distance bound is a lower bound of
 `mj_geomDistance` on every staged pair at random poses and equals it on the facet the peg faces;
 runs with the pruning are bit-identical to runs with every staged pair evaluated, also when the
-peg is made to outrun the selection (the period stepped again)."""
+peg is made to outrun the selection (the period stepped again); a geom's support along a
+direction is its farthest surface point."""
 
 from __future__ import annotations
 
@@ -133,3 +134,31 @@ def test_a_peg_that_outruns_its_selection_steps_the_period_again(monkeypatch):
     assert pruned.summary["periods_repeated"] > 0
     assert full.summary["periods_repeated"] == 0
     assert np.array_equal(pruned.table, full.table)
+
+
+def test_geom_support_is_the_farthest_surface_point_along_a_direction():
+    """`geom_support_m` against the shape's own points: a box's corners, a capsule's end balls,
+    a cylinder's rim circles (sampled: the support lies between the farthest sample and it plus
+    the sampling's chord sag), a sphere's radius; None for a mesh."""
+    rng = np.random.default_rng(7)
+    size = np.array([0.03, 0.02, 0.05])
+    phi = np.linspace(0.0, 2.0 * math.pi, 3600, endpoint=False)
+    for _ in range(50):
+        q = rng.normal(size=4)
+        R = np.empty(9)
+        mujoco.mju_quat2Mat(R, q / np.linalg.norm(q))
+        R3 = R.reshape(3, 3)
+        d = rng.normal(size=3)
+        d /= np.linalg.norm(d)
+        corners = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)])
+        box = reach.geom_support_m(int(mujoco.mjtGeom.mjGEOM_BOX), size, R, d)
+        assert box == pytest.approx(((corners * size) @ R3.T @ d).max(), abs=1e-15)
+        ends = np.outer([-size[1], size[1]], R3[:, 2])
+        capsule = reach.geom_support_m(int(mujoco.mjtGeom.mjGEOM_CAPSULE), size, R, d)
+        assert capsule == pytest.approx((ends @ d).max() + size[0], abs=1e-15)
+        rim = size[0] * (np.outer(np.cos(phi), R3[:, 0]) + np.outer(np.sin(phi), R3[:, 1]))
+        farthest = max(((rim + e) @ d).max() for e in ends)
+        cylinder = reach.geom_support_m(int(mujoco.mjtGeom.mjGEOM_CYLINDER), size, R, d)
+        assert farthest - 1e-15 <= cylinder <= farthest + size[0] * (1 - math.cos(math.pi / 3600))
+        assert reach.geom_support_m(int(mujoco.mjtGeom.mjGEOM_SPHERE), size, R, d) == size[0]
+        assert reach.geom_support_m(int(mujoco.mjtGeom.mjGEOM_MESH), size, R, d) is None

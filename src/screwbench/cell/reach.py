@@ -148,7 +148,7 @@ class PartnerBounds:
             if np.linalg.norm(lateral) < 1e-6:
                 continue
             normal[j] = lateral / np.linalg.norm(lateral)
-            half = _half_extent(model, g, data.geom_xmat[g].reshape(3, 3))
+            half = _half_extent(model, g, data.geom_xmat[g])
             if half is None:
                 continue
             if model.body_weldid[model.geom_bodyid[g]] != 0:
@@ -159,16 +159,37 @@ class PartnerBounds:
         return cls(normal=normal, support_m=support, band_lo_m=lo, band_hi_m=hi)
 
 
-def _half_extent(model: mujoco.MjModel, g: int, R: np.ndarray):
-    """The geom's support about its centre in a direction (a function of it), or None."""
-    size, kind = model.geom_size[g], int(model.geom_type[g])
+def geom_support_m(
+    kind: int, size: Sequence[float], xmat: Sequence[float], d: Sequence[float]
+) -> float | None:
+    """How far a box, capsule, sphere or cylinder reaches from its centre along the unit
+    direction `d` (world): `size` is MuJoCo's geom size, `xmat` its orientation (MuJoCo's
+    row-major `geom_xmat`); None for another shape. Plain floats: `cell.workload` calls it in
+    the loop."""
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 = xmat
+    d0, d1, d2 = d
     if kind == _BOX:
-        return lambda d: float(np.abs(R.T @ d) @ size)
+        return (
+            abs(r00 * d0 + r10 * d1 + r20 * d2) * size[0]
+            + abs(r01 * d0 + r11 * d1 + r21 * d2) * size[1]
+            + abs(r02 * d0 + r12 * d1 + r22 * d2) * size[2]
+        )
+    along = r02 * d0 + r12 * d1 + r22 * d2  # the geom's axis (its z) along d
     if kind == _CAPSULE:
-        return lambda d: float(size[0] + size[1] * abs(R[:, 2] @ d))
+        return size[0] + size[1] * abs(along)
     if kind == _SPHERE:
-        return lambda d: float(size[0])
+        return size[0]
+    if kind == _CYLINDER:
+        return size[1] * abs(along) + size[0] * math.sqrt(max(0.0, 1.0 - along * along))
     return None
+
+
+def _half_extent(model: mujoco.MjModel, g: int, xmat: np.ndarray):
+    """The geom's support about its centre in a direction (a function of it), or None."""
+    kind, size, R = int(model.geom_type[g]), model.geom_size[g].tolist(), xmat.tolist()
+    if geom_support_m(kind, size, R, (1.0, 0.0, 0.0)) is None:
+        return None
+    return lambda d: geom_support_m(kind, size, R, d.tolist())
 
 
 class PairReach:

@@ -35,19 +35,17 @@ each period's last step only, a 12 mm Table 5 run steps 1.38x faster inside mj_s
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 
 import mujoco
 import numpy as np
 
+from screwbench.cell.reach import geom_support_m
+
 FLOOR_M = 0.02  # a link nearer the table than this keeps its contacts on whatever its speed
 MOTION_SAFETY = 3.0  # times how far the link's present velocity moves it in a period
 RECHECK_PERIODS = 10  # the gap is measured again at least this often
-_BOX, _CAPSULE, _SPHERE, _CYLINDER = (
-    int(mujoco.mjtGeom.mjGEOM_BOX),
-    int(mujoco.mjtGeom.mjGEOM_CAPSULE),
-    int(mujoco.mjtGeom.mjGEOM_SPHERE),
-    int(mujoco.mjtGeom.mjGEOM_CYLINDER),
-)
+_UP = (0.0, 0.0, 1.0)
 
 
 def movable_roots(spec: mujoco.MjSpec) -> list[mujoco.MjsBody]:
@@ -82,17 +80,11 @@ def clear_unmatched_bits(model: mujoco.MjModel) -> None:
     conaffinity &= types
 
 
-def _extent_z(kind: int, size: np.ndarray, R: np.ndarray, rbound: float) -> float:
-    """How far the geom reaches above (or below) its centre along the world's z."""
-    if kind == _BOX:
-        return float(abs(R[2, 0]) * size[0] + abs(R[2, 1]) * size[1] + abs(R[2, 2]) * size[2])
-    if kind == _CAPSULE:
-        return float(abs(R[2, 2]) * size[1] + size[0])
-    if kind == _SPHERE:
-        return float(size[0])
-    if kind == _CYLINDER:
-        return float(abs(R[2, 2]) * size[1] + math.hypot(R[2, 0], R[2, 1]) * size[0])
-    return rbound
+def _extent_z(kind: int, size: Sequence[float], xmat: Sequence[float], rbound: float) -> float:
+    """How far the geom reaches above (or below) its centre along the world's z (its bounding
+    radius for a shape `geom_support_m` does not cover)."""
+    support = geom_support_m(kind, size, xmat, _UP)
+    return rbound if support is None else support
 
 
 class TableReach:
@@ -113,7 +105,7 @@ class TableReach:
             (
                 int(g),
                 int(model.geom_type[g]),
-                model.geom_size[g].copy(),
+                model.geom_size[g].tolist(),
                 float(model.geom_rbound[g]),
                 float(model.geom_margin[g]),
                 int(model.geom_bodyid[g]),
@@ -142,8 +134,8 @@ class TableReach:
             float(data.geom_xpos[t, 2])
             + _extent_z(
                 int(m.geom_type[t]),
-                m.geom_size[t],
-                data.geom_xmat[t].reshape(3, 3),
+                m.geom_size[t].tolist(),
+                data.geom_xmat[t].tolist(),
                 float(m.geom_rbound[t]),
             )
             + float(m.geom_margin[t])
@@ -151,7 +143,7 @@ class TableReach:
         )
         low = min(
             float(data.geom_xpos[g, 2])
-            - _extent_z(kind, size, data.geom_xmat[g].reshape(3, 3), rb)
+            - _extent_z(kind, size, data.geom_xmat[g].tolist(), rb)
             - margin
             for g, kind, size, rb, margin, _, _ in self._arm
         )
