@@ -276,14 +276,18 @@ def run_sweep_file(
     progress=None,
     monitor=None,
     samples: int | None = None,
+    overrides: list[str] | None = None,
     yes: bool = False,
 ) -> SweepFileResult:
     """Run a sweep YAML (every job validated first) into `out_dir`: results.csv/.parquet, and
     success_rates.json and success_rate.png binned by its level key. `samples` overrides the
-    file's number of draws (the first N of them: draws depend only on the seed and index)."""
+    file's number of draws (the first N of them: draws depend only on the seed and index);
+    `overrides` are set in every run after the file's own `set:` (e.g. a reference step)."""
     spec, out_dir = load_sweep_file(path), Path(out_dir)
     if samples is not None:
         spec = dataclasses.replace(spec, samples=samples)
+    if overrides:
+        spec = dataclasses.replace(spec, overrides=[*spec.overrides, *overrides])
     check_size(spec.runs, yes, flag=f"{path}: samples")
     check_folder(out_dir, "sweep")
     jobs = random_jobs(spec)
