@@ -37,7 +37,9 @@ from dataclasses import dataclass, field
 import mujoco
 
 TRIP_M = 2e-6  # about twice the converged contact's penetration at 300 N (module docstring)
-MAX_HALVINGS = 3  # 0.5 ms -> 0.0625 ms, the finest step of the convergence study
+# 0.5 ms -> 15.6 us; at 3 halvings (0.0625 ms) 3 of 600 robustness runs kept periods 2.3-2.5 um
+# deep, each resolved at 5 (1.7-1.8 um; docs/robustness.md)
+MAX_HALVINGS = 5
 RELAX_PERIODS = 8  # periods within the trip before the step is doubled again (chosen)
 
 
