@@ -12,6 +12,7 @@ import pytest
 from conftest import cached_cell
 from screwbench import CellConfig, ConfigError, SensorConfig, build_cell
 from screwbench.cell.probe import radial_clearance_m, side_load_penetration
+from screwbench.cell.run_state import RunState
 from screwbench.robots import ROBOT_NAMES
 from screwbench.sim.validity import penetration_limit_m
 
@@ -19,8 +20,7 @@ CLEARANCE_M = 20e-6
 
 
 def test_centred_peg_has_the_nominal_clearance(irb_cell):
-    data = irb_cell.make_data()
-    assert radial_clearance_m(irb_cell, data, 0.0) == pytest.approx(CLEARANCE_M, abs=1e-6)
+    assert radial_clearance_m(RunState(irb_cell), 0.0) == pytest.approx(CLEARANCE_M, abs=1e-6)
 
 
 @pytest.mark.parametrize("k", range(16))
@@ -28,21 +28,22 @@ def test_clearance_in_every_direction(irb_cell, k):
     # 8 principal directions and the 8 between them, with the peg 15 um off the axis.
     # Closed form for a round peg in a regular N-gon whose inscribed circle is the bore:
     # measured = s + (c - s cos(phi)), phi the angle to the nearest face normal.
-    data = irb_cell.make_data()
+    run = RunState(irb_cell)
     azimuth = k * math.pi / 8 + (math.pi / 32 if k % 2 else 0.0)
     s = 15e-6
     n = irb_cell.config.hole_facets
     phi = abs((azimuth + math.pi / n) % (2 * math.pi / n) - math.pi / n)
     expected = s + CLEARANCE_M - s * math.cos(phi)
-    measured = radial_clearance_m(irb_cell, data, azimuth, probe_offset_m=s)
+    measured = radial_clearance_m(run, azimuth, probe_offset_m=s)
     assert measured == pytest.approx(expected, abs=1e-8)
     assert measured == pytest.approx(CLEARANCE_M, abs=1e-6)
 
 
 def test_peg_beyond_the_clearance_is_in_contact(irb_cell):
-    data = irb_cell.make_data()
-    radial_clearance_m(irb_cell, data, 0.3, probe_offset_m=30e-6)
-    mujoco.mj_collision(irb_cell.model, data)
+    run = RunState(irb_cell)
+    data = run.data
+    radial_clearance_m(run, 0.3, probe_offset_m=30e-6)
+    mujoco.mj_collision(run.model, data)
     pegs = [c for c in data.contact[: data.ncon] if irb_cell.peg_geom in (c.geom1, c.geom2)]
     assert pegs and min(c.dist for c in pegs) == pytest.approx(-10e-6, abs=1e-6)
 

@@ -14,6 +14,7 @@ from screwbench import build_cell, load_scenario, run_scenario
 from screwbench.cell.error_control import TRIP_M, ErrorControl, ErrorControlConfig
 from screwbench.cell.frames import pose
 from screwbench.cell.probe import peg_wall_distance, place_tool
+from screwbench.cell.run_state import RunState
 from screwbench.cell.stepping import Stepper
 from screwbench.sim.validity import PENETRATION_LIMIT_M
 
@@ -95,10 +96,11 @@ def _pressed_peg(
     """The peg 10 mm into the bore, placed `gap_m` off a wall (bisection on its offset, the gap
     measured by `mj_geomDistance`), pushed at the wall with `push_n` from rest, stepped 1 ms."""
     cell = build_cell(load_scenario(TABLE5, [*CENTRED, *overrides]).cell_config())
-    data = cell.make_data()
+    run = RunState(cell)
+    data = run.data
 
     def gap_at(offset_m: float) -> float:
-        place_tool(cell, data, cell.T_world_hole @ pose(np.eye(3), np.r_[offset_m, 0, 10e-3]))
+        place_tool(run, cell.T_world_hole @ pose(np.eye(3), np.r_[offset_m, 0, 10e-3]))
         return peg_wall_distance(cell, data)
 
     lo, hi = 0.0, 40e-6
@@ -106,7 +108,7 @@ def _pressed_peg(
         lo, hi = ((lo + hi) / 2, hi) if gap_at((lo + hi) / 2) > gap_m else (lo, (lo + hi) / 2)
     assert abs(gap_at(lo) - gap_m) < 1e-9
     data.xfrc_applied[cell.peg_body, :3] = push_n * cell.T_world_hole[:3, 0]
-    Stepper(cell, data, 1e-3, error_control=control).advance()
+    Stepper(run, 1e-3, error_control=control).advance()
     depth = float((data.contact.includemargin - data.contact.dist).max()) if data.ncon else 0.0
     return depth, data
 

@@ -63,14 +63,16 @@ def test_anisotropic_mu_lies_along_the_lay_at_every_azimuth(azimuth_deg):
     import mujoco
 
     from screwbench.cell.motion import press_against_wall
+    from screwbench.cell.run_state import RunState
 
     a = 0.9
     cell = cached_cell(CellConfig(friction_anisotropy=a))
-    data = cell.make_data()
-    press_against_wall(cell, data, 20.0, 0.01, math.radians(azimuth_deg))
+    run = RunState(cell)
+    data = run.data
+    press_against_wall(run, 20.0, 0.01, math.radians(azimuth_deg))
     for _ in range(200):
-        mujoco.mj_step(cell.model, data)
-        cell.stage_contacts(data)
+        mujoco.mj_step(run.model, data)
+        run.stage_contacts()
     axis, centre = cell.T_world_hole[:3, 2], cell.T_world_hole[:3, 3]
     walls = [c for c in data.contact[: data.ncon] if c.geom1 in cell.peg_geoms]
     assert walls

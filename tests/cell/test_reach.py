@@ -17,6 +17,8 @@ from screwbench import load_scenario, run_scenario
 from screwbench.cell import reach
 from screwbench.cell.frames import rotation
 from screwbench.cell.probe import _translation, place_tool
+from screwbench.cell.run_state import RunState
+from screwbench.sim import insertion
 
 TABLE5 = SCENARIOS / "table5.yaml"
 SHORT = ["run.depth_mm=4", "run.window_mm=[1,4]"]
@@ -37,17 +39,17 @@ def _tilted_cell():
     return cached_cell(sc.cell_config())
 
 
-def _place(cell, data, x, y, depth, tilt_rad, azimuth_rad):
-    T = cell.T_world_hole @ _translation(x, y, depth)
+def _place(run, x, y, depth, tilt_rad, azimuth_rad):
+    T = run.cell.T_world_hole @ _translation(x, y, depth)
     axis = np.array([math.cos(azimuth_rad), math.sin(azimuth_rad), 0.0])
     T[:3, :3] = T[:3, :3] @ rotation(axis, tilt_rad)
-    place_tool(cell, data, T)
+    place_tool(run, T)
 
 
-def _bounds_and_distances(cell, data):
-    st, m = cell.stages, cell.model
+def _bounds_and_distances(run):
+    st, m, data = run.stages, run.model, run.data
     tip, axis = data.site_xpos[st.tip_site], data.site_xmat[st.tip_site][2::3]
-    gap = st.reach.bound(tip, axis)
+    gap = st.reach.geometry.bound(tip, axis)
     dist = np.array(
         [
             mujoco.mj_geomDistance(m, data, st.pegs[j], st.partners[j], 3e-3, None)
@@ -60,24 +62,25 @@ def _bounds_and_distances(cell, data):
 @pytest.mark.parametrize("which", ["square", "tilted"])
 def test_the_bound_never_exceeds_the_distance(irb_cell, which):
     cell = irb_cell if which == "square" else _tilted_cell()
-    data, rng = cell.make_data(), np.random.default_rng(7)
+    run, rng = RunState(cell), np.random.default_rng(7)
     for _ in range(60):
         x, y = rng.uniform(-0.2e-3, 0.2e-3, 2)
         _place(
-            cell, data, x, y, rng.uniform(-1.5e-3, 15e-3), math.radians(rng.uniform(0, 1.5)),
+            run, x, y, rng.uniform(-1.5e-3, 15e-3), math.radians(rng.uniform(0, 1.5)),
             rng.uniform(0, 2 * math.pi),
         )  # fmt: skip
-        gap, dist = _bounds_and_distances(cell, data)
+        gap, dist = _bounds_and_distances(run)
         near = dist < 3e-3  # mj_geomDistance stops at distmax
         assert np.all(gap[near] <= dist[near] + 1e-9)
 
 
 def test_the_bound_is_the_distance_to_the_facet_the_peg_faces(irb_cell):
     # Square in the bore, s off the axis towards facet 0: the wall's plane is c - s away.
-    data = irb_cell.make_data()
-    _place(irb_cell, data, 8e-6, 0.0, 5e-3, 0.0, 0.0)
-    gap, dist = _bounds_and_distances(irb_cell, data)
-    m, st = irb_cell.model, irb_cell.stages
+    run = RunState(irb_cell)
+    data = run.data
+    _place(run, 8e-6, 0.0, 5e-3, 0.0, 0.0)
+    gap, dist = _bounds_and_distances(run)
+    m, st = run.model, run.stages
     tip = irb_cell.T_world_hole[:3, :3].T @ (data.site_xpos[st.tip_site] - st.hole_origin)
     j = next(j for j, p in enumerate(st.pair_ids) if m.pair(p).name == "peg-wall_0")
     assert 5e-6 < tip[0] < 11e-6 and abs(tip[1]) < 1e-6  # where the arm put it
@@ -85,14 +88,25 @@ def test_the_bound_is_the_distance_to_the_facet_the_peg_faces(irb_cell):
     assert gap[j] == pytest.approx(dist[j], abs=1e-9)
 
 
-def _both(overrides):
+def _both(overrides, monkeypatch=None):
+    """The run with its pairs pruned and the run with every staged pair, and (with
+    `monkeypatch`) the pruned run's state at its end."""
+    states = []
+    if monkeypatch is not None:
+
+        class Kept(RunState):
+            def __init__(self, cell):
+                super().__init__(cell)
+                states.append(self)
+
+        monkeypatch.setattr(insertion, "RunState", Kept)
     runs = {
         prune: run_scenario(
             load_scenario(TABLE5, [*SHORT, *overrides, f"run.prune_pairs={str(prune).lower()}"])
         )
         for prune in (True, False)
     }
-    return runs[True], runs[False]
+    return runs[True], runs[False], states[0] if states else None
 
 
 @pytest.mark.parametrize(
@@ -117,11 +131,11 @@ def _both(overrides):
     ],
     ids=["linear", "screw", "chamfer", "top_face", "margin"],
 )
-def test_pruned_runs_are_bit_identical_to_full_ones(overrides):
-    pruned, full = _both(overrides)
+def test_pruned_runs_are_bit_identical_to_full_ones(overrides, monkeypatch):
+    pruned, full, state = _both(overrides, monkeypatch)
     assert pruned.status == full.status
     assert np.array_equal(pruned.table, full.table)
-    stages = pruned.cell.stages
+    stages = state.stages
     assert stages.pruned and stages.acting.sum() < 0.5 * stages._groups(stages.active).sum()
 
 
@@ -130,7 +144,7 @@ def test_a_peg_that_outruns_its_selection_steps_the_period_again(monkeypatch):
     # peg's next move along the wall leaves it and the period is stepped again.
     monkeypatch.setattr(reach, "TAU_FLOOR_M", 0.0)
     monkeypatch.setattr(reach, "MOTION_SAFETY", 0.0)
-    pruned, full = _both(["run.seed=1", "controller.strategy=screw", "controller.r_over_h=2"])
+    pruned, full, _ = _both(["run.seed=1", "controller.strategy=screw", "controller.r_over_h=2"])
     assert pruned.summary["periods_repeated"] > 0
     assert full.summary["periods_repeated"] == 0
     assert np.array_equal(pruned.table, full.table)

@@ -12,6 +12,7 @@ import pytest
 from conftest import cached_cell
 from screwbench import SensorConfig, WrenchReader
 from screwbench.cell.probe import place_tool
+from screwbench.cell.run_state import RunState
 from screwbench.cell.sensor import raw_to_tool
 
 
@@ -48,8 +49,9 @@ def test_raw_reading_is_parent_on_child(irb_cell):
 
 @pytest.mark.parametrize("k", range(5))
 def test_compensated_wrench_is_zero_at_rest_in_any_pose(irb_cell, k):
-    data = irb_cell.make_data()
-    place_tool(irb_cell, data, _tilted_pose(irb_cell, k))
+    run = RunState(irb_cell)
+    data = run.data
+    place_tool(run, _tilted_pose(irb_cell, k))
     _settle(irb_cell, data, 0.5)
     wrench = irb_cell.read_wrench(data, irb_cell.wrench_reader())
     assert np.abs(wrench[:3]).max() < 0.05
@@ -58,8 +60,9 @@ def test_compensated_wrench_is_zero_at_rest_in_any_pose(irb_cell, k):
 
 @pytest.mark.parametrize("force_tool", [(5.0, 0.0, 0.0), (0.0, -8.0, 0.0), (3.0, 4.0, -20.0)])
 def test_external_force_at_the_tip_is_read_back(irb_cell, force_tool):
-    data = irb_cell.make_data()
-    place_tool(irb_cell, data, _tilted_pose(irb_cell, 2))
+    run = RunState(irb_cell)
+    data = run.data
+    place_tool(run, _tilted_pose(irb_cell, 2))
     reader = irb_cell.wrench_reader()
     R_world_tool = data.site_xmat[irb_cell.tool_site].reshape(3, 3)
     force_world = R_world_tool @ np.array(force_tool)
@@ -67,7 +70,7 @@ def test_external_force_at_the_tip_is_read_back(irb_cell, force_tool):
         lever = data.site_xpos[irb_cell.tool_site] - data.xipos[irb_cell.peg_body]
         data.xfrc_applied[irb_cell.peg_body, :3] = force_world
         data.xfrc_applied[irb_cell.peg_body, 3:] = np.cross(lever, force_world)
-        mujoco.mj_step(irb_cell.model, data)
+        mujoco.mj_step(run.model, data)
     wrench = irb_cell.read_wrench(data, reader)
     # The tool frame moved a little under the load: compare in the frame it has now.
     R_now = data.site_xmat[irb_cell.tool_site].reshape(3, 3)
@@ -190,8 +193,9 @@ def test_the_controller_sees_samples_at_the_sensor_rate_and_latency(irb_cell):
         timestep_s=0.001,
     )
     cell = cached_cell(cfg)
-    data = cell.make_data()
-    place_tool(cell, data, _tilted_pose(cell, 0))
+    run = RunState(cell)
+    data = run.data
+    place_tool(run, _tilted_pose(cell, 0))
     _settle(cell, data, 0.3)
     adr = cell.force_adr
     before, t0 = data.sensordata[adr : adr + 3].copy(), data.time

@@ -11,6 +11,7 @@ from conftest import SCENARIOS
 from screwbench import load_scenario, run_scenario
 from screwbench.cell import build_cell
 from screwbench.cell.probe import place_tool
+from screwbench.cell.run_state import RunState
 from screwbench.cell.stepping import Stepper, health_check, mujoco_warnings_kept
 from screwbench.experiments.clearance import Clearance
 
@@ -60,14 +61,15 @@ def test_the_step_is_finer_while_the_tip_crosses_the_mouth_and_a_period_keeps_it
     base, fine = scenario.run.timestep_s, scenario.run.mouth_timestep_s
     assert fine < base
     cell = build_cell(scenario.cell_config())
-    data = cell.make_data()
+    run = RunState(cell)
+    data = run.data
     period = scenario.controller.control_period_s
-    stepper = Stepper(cell, data, period)
+    stepper = Stepper(run, period)
     # tip 0.3 mm above the chamfer's foot (in the mouth), 5 mm down the bore, back in the mouth
     for depth_m, step in [(-0.3e-3, fine), (5e-3, base), (-0.3e-3, fine)]:
-        place_tool(cell, data, cell.T_world_tool_at_depth(depth_m))
+        place_tool(run, cell.T_world_tool_at_depth(depth_m))
         t0 = data.time
         assert not stepper.advance()
-        assert cell.model.opt.timestep == step
+        assert run.model.opt.timestep == step and cell.model.opt.timestep == base
         assert stepper.substeps * step == pytest.approx(period, rel=1e-12)
         assert data.time - t0 == pytest.approx(period, rel=1e-9)

@@ -13,6 +13,7 @@ from conftest import cached_cell
 from screwbench import CellConfig
 from screwbench.cell.config import QuasiStatic
 from screwbench.cell.probe import chain_modes_hz, place_tool
+from screwbench.cell.run_state import RunState
 
 
 def _tip_deflection(cell, wrench_world: np.ndarray, hold_s: float = 1.5):
@@ -21,16 +22,17 @@ def _tip_deflection(cell, wrench_world: np.ndarray, hold_s: float = 1.5):
     the joint set-point it was held at."""
     poses = []
     for w in (np.zeros(6), wrench_world):
-        data = cell.make_data()
+        run = RunState(cell)
+        data = run.data
         T = cell.T_world_hole_nominal.copy()
         T[:3, 3] += [0.0, 0.0, 0.05]  # free space above the hole (world z up)
-        q = place_tool(cell, data, T)
+        q = place_tool(run, T)
         for i in range(int(hold_s / cell.model.opt.timestep)):
             ramp = min(1.0, 4.0 * i * cell.model.opt.timestep / hold_s)
             lever = data.site_xpos[cell.tool_site] - data.xipos[cell.peg_body]
             data.xfrc_applied[cell.peg_body, :3] = ramp * w[:3]
             data.xfrc_applied[cell.peg_body, 3:] = ramp * (w[3:] + np.cross(lever, w[:3]))
-            mujoco.mj_step(cell.model, data)
+            mujoco.mj_step(run.model, data)
         poses.append(
             (data.site_xpos[cell.tool_site].copy(), data.site_xmat[cell.tool_site].reshape(3, 3))
         )

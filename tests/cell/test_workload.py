@@ -7,6 +7,8 @@ computing them."""
 
 from __future__ import annotations
 
+import copy
+
 import mujoco
 import numpy as np
 
@@ -14,6 +16,7 @@ from conftest import cached_cell
 from screwbench import CellConfig
 from screwbench.cell import workload
 from screwbench.cell.motion import press_against_wall
+from screwbench.cell.run_state import RunState
 from screwbench.cell.stepping import Stepper
 from screwbench.robots.arm_builder import ARM_CONTYPE
 
@@ -62,25 +65,24 @@ def test_sleep_filter_freezes_no_tree_and_changes_nothing():
     below `sleep_tolerance`): no tree falls asleep, and the state equals the one stepped with
     the filter off, bit for bit."""
     cell = cached_cell(CellConfig())
-    m = cell.model
-    assert m.opt.enableflags & _SLEEP
-    assert (m.tree_sleep_policy == int(mujoco.mjtSleepPolicy.mjSLEEP_NEVER)).all()
+    assert cell.model.opt.enableflags & _SLEEP
+    assert (cell.model.tree_sleep_policy == int(mujoco.mjtSleepPolicy.mjSLEEP_NEVER)).all()
     states = []
     for filtered in (True, False):
-        flags = m.opt.enableflags
-        m.opt.enableflags = flags if filtered else flags & ~_SLEEP
-        try:
-            d = cell.make_data()
-            mujoco.mj_step(m, d, 6000)
-            if filtered:
-                assert (d.tree_asleep < 0).all() and d.ntree_awake == m.ntree
-                static = m.body_weldid[m.geom_bodyid] == 0
-                assert (
-                    d.body_awake[m.geom_bodyid[static]] == int(mujoco.mjtSleepState.mjS_STATIC)
-                ).all()
-            states.append(np.r_[d.qpos, d.qvel, d.qacc, d.sensordata, d.geom_xpos.ravel()])
-        finally:
-            m.opt.enableflags = flags
+        run = RunState(cell)
+        m, d = run.model, run.data
+        if not filtered:  # (the run's own model: the cell's keeps its filter)
+            m.opt.enableflags &= ~_SLEEP
+            mujoco.mj_resetDataKeyframe(m, d, m.key("home").id)
+            mujoco.mj_forward(m, d)
+        mujoco.mj_step(m, d, 6000)
+        if filtered:
+            assert (d.tree_asleep < 0).all() and d.ntree_awake == m.ntree
+            static = m.body_weldid[m.geom_bodyid] == 0
+            assert (
+                d.body_awake[m.geom_bodyid[static]] == int(mujoco.mjtSleepState.mjS_STATIC)
+            ).all()
+        states.append(np.r_[d.qpos, d.qvel, d.qacc, d.sensordata, d.geom_xpos.ravel()])
     assert np.array_equal(states[0], states[1])
 
 
@@ -116,9 +118,9 @@ def test_table_gap_is_a_lower_bound_of_the_distance(irb_cell):
 def test_arm_meets_the_table_when_a_link_comes_near(irb_cell):
     """Far: the arm's contype is off; lowered towards the table: on again, before the gap
     closes, and a link driven into the table makes a contact with it."""
-    cell, m = irb_cell, irb_cell.model
+    cell, run = irb_cell, RunState(irb_cell)
+    m, d = run.model, run.data
     reach = workload.TableReach.of(m, ARM_CONTYPE)
-    d = cell.make_data()
     try:
         reach.update(d, 0.012)
         assert not reach.acting and not m.geom_contype[reach.arm_geoms].any()
@@ -149,9 +151,9 @@ def test_a_moving_link_waits_less():
     """The recheck comes sooner the faster the arm moves: at 1 m/s a 12 ms period spends 36 mm
     of slack, so a link 0.14 m above the table is checked every period or two."""
     cell = cached_cell(CellConfig())
-    m = cell.model
+    run = RunState(cell)
+    m, d = run.model, run.data
     reach = workload.TableReach.of(m, ARM_CONTYPE)
-    d = cell.make_data()
     try:
         reach.update(d, 0.012)
         assert reach._wait == workload.RECHECK_PERIODS - 1  # at rest: the longest wait
@@ -176,9 +178,10 @@ def test_a_moving_link_waits_less():
 
 def test_a_period_reads_its_sensors_as_if_every_step_computed_them():
     cell = cached_cell(CellConfig())
-    m = cell.model
-    a, b = cell.make_data(), cell.make_data()
-    stepper = Stepper(cell, a, 0.012)
+    run = RunState(cell)
+    m, a = run.model, run.data
+    b = copy.copy(a)  # (MuJoCo's mj_copyData)
+    stepper = Stepper(run, 0.012)
     q = cell.q_home.copy()
     q[5] += 0.01  # a set-point away from home: the servos accelerate the arm
     a.ctrl[:6] = b.ctrl[:6] = q
@@ -200,44 +203,39 @@ def test_a_switched_off_pair_joins_two_static_geoms_out_of_reach():
     margin that reaches across the 20 m, the parked pairs make contacts only with the filter
     off: the filter is what drops them, before their margin and sphere tests."""
     cell = cached_cell(CellConfig())
-    m, st = cell.model, cell.stages
-    d = cell.make_data()
-    press_against_wall(cell, d, 20.0, 0.01)
-    cell.stage_contacts(d)  # every pair of the side stage
+    run = RunState(cell)  # (its own model: what the test switches stays out of the cell's)
+    m, st, d = run.model, run.stages, run.data
+    press_against_wall(run, 20.0, 0.01)
+    run.stage_contacts()  # every pair of the side stage
     mujoco.mj_step(m, d, 300)
-    cell.stage_contacts(d, 0.012)  # only those the peg can reach in a period
-    flags, margins = m.opt.enableflags, m.pair_margin[st.pair_ids].copy()
-    try:
-        on, off = st.acting, ~st.acting
-        assert off.sum() > 100 and on.any()
-        g1, g2 = m.pair_geom1[st.pair_ids], m.pair_geom2[st.pair_ids]
-        assert np.array_equal(g1[on], st.pegs[on]) and np.array_equal(g2[on], st.partners[on])
-        assert (m.geom_bodyid[st.pegs] == m.site_bodyid[st.tip_site]).all()  # the peg's geoms
-        assert set(zip(g1[off].tolist(), g2[off].tolist(), strict=True)) == {
-            (st.peg_parking, st.parking)
-        }
-        parked = [st.peg_parking, st.parking]
-        assert (m.body_weldid[m.geom_bodyid[parked]] == 0).all()  # welded to the world
-        assert mujoco.mj_geomDistance(m, d, *parked, 50.0, None) > 19.0
-        state = np.empty(mujoco.mj_stateSize(m, _STATE))
-        mujoco.mj_getState(m, d, state, _STATE)
+    run.stage_contacts(0.012)  # only those the peg can reach in a period
+    flags = m.opt.enableflags
+    on, off = st.acting, ~st.acting
+    assert off.sum() > 100 and on.any()
+    g1, g2 = m.pair_geom1[st.pair_ids], m.pair_geom2[st.pair_ids]
+    assert np.array_equal(g1[on], st.pegs[on]) and np.array_equal(g2[on], st.partners[on])
+    assert (m.geom_bodyid[st.pegs] == m.site_bodyid[st.tip_site]).all()  # the peg's geoms
+    assert set(zip(g1[off].tolist(), g2[off].tolist(), strict=True)) == {
+        (st.peg_parking, st.parking)
+    }
+    parked = [st.peg_parking, st.parking]
+    assert (m.body_weldid[m.geom_bodyid[parked]] == 0).all()  # welded to the world
+    assert mujoco.mj_geomDistance(m, d, *parked, 50.0, None) > 19.0
+    state = np.empty(mujoco.mj_stateSize(m, _STATE))
+    mujoco.mj_getState(m, d, state, _STATE)
 
-        def period(sleep: bool) -> tuple[list[tuple[int, int]], np.ndarray, np.ndarray]:
-            m.opt.enableflags = flags if sleep else flags & ~_SLEEP
-            e = mujoco.MjData(m)  # (not `make_data`: it stages the pairs for home)
-            mujoco.mj_setState(m, e, state, _STATE)
-            mujoco.mj_step(m, e, 24)  # a control period
-            pairs = sorted(zip(e.contact.geom1.tolist(), e.contact.geom2.tolist(), strict=True))
-            return pairs, e.qpos.copy(), e.efc_force.copy()
+    def period(sleep: bool) -> tuple[list[tuple[int, int]], np.ndarray, np.ndarray]:
+        m.opt.enableflags = flags if sleep else flags & ~_SLEEP
+        e = mujoco.MjData(m)  # (the run's model, its pairs as the selection left them)
+        mujoco.mj_setState(m, e, state, _STATE)
+        mujoco.mj_step(m, e, 24)  # a control period
+        pairs = sorted(zip(e.contact.geom1.tolist(), e.contact.geom2.tolist(), strict=True))
+        return pairs, e.qpos.copy(), e.efc_force.copy()
 
-        (pairs_on, q_on, f_on), (pairs_off, q_off, f_off) = period(True), period(False)
-        assert pairs_on and pairs_on == pairs_off
-        assert np.array_equal(q_on, q_off) and np.array_equal(f_on, f_off)
-        m.pair_margin[st.pair_ids[off]] = 100.0  # every parked pair within its margin
-        with_filter, without = period(True)[0], period(False)[0]
-        assert with_filter == pairs_on
-        assert (st.peg_parking, st.parking) in without
-    finally:
-        m.opt.enableflags = flags
-        m.pair_margin[st.pair_ids] = margins
-        cell.stage_contacts(d)
+    (pairs_on, q_on, f_on), (pairs_off, q_off, f_off) = period(True), period(False)
+    assert pairs_on and pairs_on == pairs_off
+    assert np.array_equal(q_on, q_off) and np.array_equal(f_on, f_off)
+    m.pair_margin[st.pair_ids[off]] = 100.0  # every parked pair within its margin
+    with_filter, without = period(True)[0], period(False)[0]
+    assert with_filter == pairs_on
+    assert (st.peg_parking, st.parking) in without

@@ -13,6 +13,7 @@ from conftest import SCENARIOS
 from screwbench import paper, run_scenario, theory
 from screwbench.cell import build_cell
 from screwbench.cell.probe import place_tool
+from screwbench.cell.run_state import RunState
 from screwbench.experiments.interference import (
     NORMAL_SCATTER_LIMIT,
     interference_area,
@@ -58,8 +59,9 @@ def test_static_squeeze_equals_the_winkler_integral():
     """A peg held still at 10 mm: the patches' normal forces sum to 2 pi E_e integral(delta)."""
     scenario = load_scenario(STRAIGHT)
     cell = build_cell(scenario.cell_config())
-    data = cell.make_data()
-    place_tool(cell, data, cell.T_world_tool_at_depth(0.010))
+    run = RunState(cell)
+    data = run.data
+    place_tool(run, cell.T_world_tool_at_depth(0.010))
     for _ in range(250):
         mujoco.mj_step(cell.model, data)
     force, total = np.zeros(6), 0.0
@@ -77,8 +79,9 @@ def _patch_contacts(step_ms, extra=()):
     its penetration (MuJoCo's, from the solver)."""
     over = [f"run.timestep_ms={step_ms}", "run.mouth_timestep_ms=null", *extra]
     cell = build_cell(load_scenario(STRAIGHT, over).cell_config())
-    data = cell.make_data()
-    place_tool(cell, data, cell.T_world_tool_at_depth(0.010))
+    run = RunState(cell)
+    data = run.data
+    place_tool(run, cell.T_world_tool_at_depth(0.010))
     for _ in range(int(round(0.125 / (step_ms * 1e-3)))):
         mujoco.mj_step(cell.model, data)
     force, rows = np.zeros(6), []
@@ -230,8 +233,9 @@ def test_a_torque_twists_the_held_peg_by_the_chain_and_the_rubber_in_series():
     scenario = load_scenario(STRAIGHT, ["interference.rubber_free_length_mm=10"])
     cfg = scenario.cell_config()
     cell = build_cell(cfg)
-    data = cell.make_data()
-    place_tool(cell, data, cell.T_world_tool_at_depth(-0.030))  # above the mouth
+    run = RunState(cell)
+    data = run.data
+    place_tool(run, cell.T_world_tool_at_depth(-0.030))  # above the mouth
     peg = cell.model.body("peg").id
     joint = cell.model.joint("tool_zr")
     torque_nm = 0.4

@@ -5,7 +5,9 @@
   (`SensorConfig` and the reader `WrenchReader`: the one place frames and signs of the wrench
   are defined): plain data;
 - `build`: `build_cell`, the MjSpec assembly in named steps (`mount`, `peg`, `pairs`,
-  `servos`), and the `handle.Cell` it returns;
+  `servos`), and the `handle.Cell` it returns, whose model nothing writes after;
+- `run_state`: `RunState`, one run's own copy of the model, its MjData and the switches that
+  write the copy (contact stages, the arm's table test); `stepping.Stepper` steps it;
 - `fixtures`: the `FIXTURES` registry (rigid bore, elastic bore, tilted plane); `stages`: which
   peg geoms meet which fixture geoms, from where the peg is;
 - `probe`: static measurements of a built cell (clearance, penetration, kinematic agreement);
@@ -21,6 +23,7 @@ from screwbench.cell.elastic import ElasticBore
 from screwbench.cell.fixtures import FIXTURES
 from screwbench.cell.handle import Cell
 from screwbench.cell.peg import PEG_BIT
+from screwbench.cell.run_state import RunState
 from screwbench.cell.sensor import SensorConfig, WrenchReader
 
 __all__ = [
@@ -32,6 +35,7 @@ __all__ = [
     "ContactConfig",
     "ElasticBore",
     "QuasiStatic",
+    "RunState",
     "SensorConfig",
     "ToolCompliance",
     "WrenchReader",

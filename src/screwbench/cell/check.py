@@ -20,6 +20,7 @@ from screwbench.cell.build import build_cell
 from screwbench.cell.config import CellConfig
 from screwbench.cell.friction_probe import ScrewSlideResult, screw_slide
 from screwbench.cell.handle import Cell
+from screwbench.cell.run_state import RunState
 from screwbench.cell.stepping import Stepper
 
 PROBE_OFFSET_M = 15e-6  # the clearance probe's peg sits this far off the axis
@@ -72,16 +73,15 @@ def ideal_config(robot: str) -> CellConfig:
 def check_cell(robot: str = "irb1200_5_09", r_over_h: float = 1.0) -> CellCheck:
     """Build the ideal cell of `robot` and measure it (module docstring)."""
     cell = build_cell(ideal_config(robot))
-    data = cell.make_data()
+    placed = RunState(cell)
     n = cell.config.hole_facets
     azimuths = [k * math.pi / 8 + (math.pi / n if k % 2 else 0.0) for k in range(16)]
     clearances = [
-        probe.radial_clearance_m(cell, data, a, probe_offset_m=PROBE_OFFSET_M) for a in azimuths
+        probe.radial_clearance_m(placed, a, probe_offset_m=PROBE_OFFSET_M) for a in azimuths
     ]
     low, high = (probe.side_load_penetration(cell, f).max_penetration_m for f in (10.0, 100.0))
-    rest = cell.make_data()
     dt = cell.model.opt.timestep
-    stepper = Stepper(cell, rest, dt, cell.wrench_reader())
+    stepper = Stepper(RunState(cell), dt, cell.wrench_reader())
     stepper.settle(REST_S)
     return CellCheck(
         cell=cell,

@@ -22,6 +22,7 @@ import numpy as np
 
 from screwbench.cell.handle import Cell
 from screwbench.cell.motion import press_against_wall, press_offset, ramped_travel, screw_pose
+from screwbench.cell.run_state import RunState
 from screwbench.cell.stepping import Stepper
 
 
@@ -100,13 +101,14 @@ def screw_slide(
         Mean forces over the last two thirds of the slide, from the sensor reader.
     """
     dt = cell.model.opt.timestep
-    data = cell.make_data()
+    run = RunState(cell)
+    data = run.data
     reader = cell.wrench_reader()
     r = 0.5 * cell.config.peg_diameter_m
-    offset = press_against_wall(cell, data, normal_force_n, depth_m)
+    offset = press_against_wall(run, normal_force_n, depth_m)
     substeps = max(1, int(round((update_period_s or dt) / dt)))
-    Stepper(cell, data, dt, reader).settle(settle_s)
-    stepper = Stepper(cell, data, substeps * dt, reader)
+    Stepper(run, dt, reader).settle(settle_s)
+    stepper = Stepper(run, substeps * dt, reader)
     spin = speed_m_s * r_over_h / r  # w = v_a / h, h = r / k
     duration = slide_m / speed_m_s + ramp_s / 2
     updates = int(round(duration / (substeps * dt)))
@@ -121,7 +123,7 @@ def screw_slide(
         stepper.advance()
         wrench = stepper.wrench()
         if k > updates // 3:
-            samples.append(_sample(cell, data, wrench, twist))
+            samples.append(_sample(run, wrench, twist))
     return _result(r_over_h, np.mean(samples, axis=0))
 
 
@@ -137,13 +139,14 @@ def _result(r_over_h: float, means: np.ndarray) -> ScrewSlideResult:
     )
 
 
-def _sample(cell: Cell, data: mujoco.MjData, wrench: np.ndarray, twist: np.ndarray) -> list:
+def _sample(run: RunState, wrench: np.ndarray, twist: np.ndarray) -> list[float]:
     """(N, f_a, f_t, F_z, tangential slip, axial slip) of one sample (module docstring)."""
+    cell, data = run.cell, run.data
     r = 0.5 * cell.config.peg_diameter_m
     f_t = abs(wrench[5]) / r
     normal = math.sqrt(max(wrench[0] ** 2 + wrench[1] ** 2 - f_t**2, 0.0))
     # Slip of the peg surface at the wall (hole +x side), for the record.
-    mujoco.mj_objectVelocity(cell.model, data, mujoco.mjtObj.mjOBJ_SITE, cell.tool_site, twist, 1)
+    mujoco.mj_objectVelocity(run.model, data, mujoco.mjtObj.mjOBJ_SITE, cell.tool_site, twist, 1)
     return [normal, abs(wrench[2]), f_t, wrench[2], r * twist[2], twist[5]]
 
 
@@ -160,18 +163,19 @@ def hold_creep(
     the peg's mean axial speed over the second half of `hold_s` (m/s), and the axial force the
     sensor reads then (N). MuJoCo's regularised friction is a stiff damper below saturation,
     not a lock: the speed is what that costs."""
-    data = cell.make_data()
+    run = RunState(cell)
+    data = run.data
     reader = cell.wrench_reader()
-    offset = press_against_wall(cell, data, normal_force_n, depth_m)
+    offset = press_against_wall(run, normal_force_n, depth_m)
     dt = cell.model.opt.timestep
-    Stepper(cell, data, dt, reader).settle(settle_s)
+    Stepper(run, dt, reader).settle(settle_s)
     q = cell.joint_targets(data)
     axial = cell.T_world_hole[:3, 2]  # the insertion direction (world)
     push = fraction * cell.config.friction * normal_force_n
     extra = press_offset(cell, q, push * axial)
     target = screw_pose(cell, depth_m, 0.0, offset + extra)
     cell.set_joint_targets(data, cell.kinematics.solve_ik(target, q))
-    stepper = Stepper(cell, data, dt, reader)
+    stepper = Stepper(run, dt, reader)
     stepper.settle(0.5 * hold_s)
     start, t0 = data.site_xpos[cell.tool_site].copy(), data.time
     stepper.settle(0.5 * hold_s)

@@ -1,6 +1,8 @@
 """The built cell (`Cell`): the compiled model and everything a simulation or a test needs to
-address it (sites, bodies, geoms, joints, servos, sensors, the contact stages), the servos'
-set-points, the tool's stiffness at the tip and the F/T sensor's reader. `cell.build` makes it.
+address it (sites, bodies, geoms, joints, servos, sensors, the plan of the contact stages), the
+servos' set-points, the tool's stiffness at the tip and the F/T sensor's reader. `cell.build`
+makes it; nothing writes its model after that: a run switches its own copy
+(`cell.run_state.RunState`).
 """
 
 from __future__ import annotations
@@ -15,13 +17,11 @@ import numpy as np
 from screwbench.cell.config import CellConfig
 from screwbench.cell.frames import pose
 from screwbench.cell.mount import GRIP_ACTUATOR
-from screwbench.cell.reach import PairReach, PartnerBounds, PegCore
+from screwbench.cell.reach import PairReach, PartnerBounds, PegCore, ReachGeometry
 from screwbench.cell.sensor import WrenchReader
 from screwbench.cell.stages import ContactStages, StageGeometry
 from screwbench.cell.tool import tip_compliance, tool_spring
-from screwbench.cell.workload import TableReach
 from screwbench.robots import RobotProfile
-from screwbench.robots.arm_builder import ARM_CONTYPE
 from screwbench.robots.kinematics import ArmKinematics
 from screwbench.robots.urdf_chain import SerialChain
 
@@ -36,7 +36,9 @@ def site_to_tool(config: CellConfig) -> np.ndarray:
 
 @dataclass(kw_only=True)
 class Cell:
-    """A compiled cell and everything a simulation or test needs to address it.
+    """A compiled cell and everything a simulation or test needs to address it. Its `model` is
+    never written once built: runs of one cell (in turn, interleaved or in threads) each step a
+    `cell.run_state.RunState`, their own copy of it.
 
     Attributes:
         config: the parameters it was built from.
@@ -72,9 +74,7 @@ class Cell:
         self.peg_body = m.body("peg").id
         self.peg_geom = m.geom("peg").id
         self.peg_geoms = np.flatnonzero(m.geom_bodyid == self.peg_body)
-        self.stages = self._contact_stages()
-        # the arm's test against the table, off while no link can reach it (`cell.workload`)
-        self.table_reach = TableReach.of(m, ARM_CONTYPE) if self.config.prune_pairs else None
+        self._stage_plan = self._plan_stages()  # what each run's contact stages are made of
         hole_body = m.body("hole").id
         self.hole_geom_ids = np.flatnonzero(m.geom_bodyid == hole_body)
         self.qpos_adr = np.array([m.joint(n).qposadr[0] for n in self.joint_names])
@@ -95,9 +95,12 @@ class Cell:
         assert np.array_equal(self.qpos_adr, np.arange(6))
         assert np.array_equal(self.actuator_ids, np.arange(6))
 
-    def _contact_stages(self) -> ContactStages | None:
-        """The staged pairs of a chamfered peg in a bore (`screwbench.cell.stages`), pruned to
-        those in the peg's reach with `prune_pairs` (`cell.reach`)."""
+    def _plan_stages(
+        self,
+    ) -> tuple[dict[str, np.ndarray], StageGeometry, ReachGeometry | None] | None:
+        """The staged pairs of a chamfered peg in a bore (`screwbench.cell.stages`) by group,
+        the stages' geometry and, with `prune_pairs`, the pairs' distance bounds
+        (`cell.reach`): fixed at build, shared by every run."""
         if self.stage_pairs is None:
             return None
         cfg, m = self.config, self.model
@@ -113,44 +116,35 @@ class Cell:
             radial_clearance_m=cfg.radial_clearance_m,
         )
         staged = np.concatenate([ids["mouth"], ids["capsule"], ids["cylinder"]])
-        return ContactStages(
-            m,
-            geometry,
-            **ids,
-            tip_site=self.peg_tip_site,
-            T_world_hole=self.T_world_hole,
-            reach=self._reach(staged) if cfg.prune_pairs else None,
-        )
+        return ids, geometry, self._reach(staged) if cfg.prune_pairs else None
 
-    def _reach(self, pairs: np.ndarray) -> PairReach:
+    def _reach(self, pairs: np.ndarray) -> ReachGeometry:
         """The distance bounds of `pairs` (`cell.reach`)."""
         m = self.model
         peg_geoms = m.pair_geom1[pairs]
         cores = {g: PegCore.of(m, [g], self.peg_tip_site) for g in set(peg_geoms.tolist())}
-        return PairReach(
-            m,
+        return ReachGeometry(
             [cores[g] for g in peg_geoms.tolist()],
             PartnerBounds.of(m, m.pair_geom2[pairs], self.T_world_hole),
-            self.peg_tip_site,
             self.T_world_hole,
             m.pair_margin[pairs],
         )
 
-    def stage_contacts(self, data: mujoco.MjData, horizon_s: float | None = None) -> None:
-        """Switch the staged pairs for the peg's pose in `data`, and MuJoCo's timestep with them:
-        `CellConfig.mouth_timestep_s` while the mouth's pairs act, `timestep_s` otherwise (no-op
-        without stages). With `horizon_s`, the time until the next call, only the pairs the peg
-        can reach before then act (`cell.reach`), and the arm meets the table only if a link
-        can reach it by then (`cell.workload.TableReach`)."""
-        if self.table_reach is not None:
-            self.table_reach.update(data, horizon_s)
-        if self.stages is None:
-            return
-        self.stages.update(data, horizon_s)
-        fine = self.config.mouth_timestep_s
-        if fine is not None:
-            mouth = self.stages.active is not None and self.stages.active[0]
-            self.model.opt.timestep = fine if mouth else self.config.timestep_s
+    def contact_stages(self, model: mujoco.MjModel, data: mujoco.MjData) -> ContactStages | None:
+        """A run's contact stages (None without staged pairs): they switch the pairs of `model`,
+        the run's copy of this cell's model, for the peg in `data` (`cell.run_state`)."""
+        if self._stage_plan is None:
+            return None
+        ids, geometry, reach = self._stage_plan
+        return ContactStages(
+            model,
+            data,
+            geometry,
+            **ids,
+            tip_site=self.peg_tip_site,
+            T_world_hole=self.T_world_hole,
+            reach=None if reach is None else PairReach(reach, model, data, self.peg_tip_site),
+        )
 
     @property
     def radial_clearance_m(self) -> float:
@@ -198,12 +192,12 @@ class Cell:
         return 0.0 if self.grip_actuator is None else float(data.ctrl[self.grip_actuator])
 
     def make_data(self) -> mujoco.MjData:
-        """MjData at the home keyframe (servos holding home), forward dynamics computed, the
-        contact stages set for it."""
+        """MjData of this cell's own model at the home keyframe (servos holding home), forward
+        dynamics computed: for reading the cell at home. Its staged pairs all act (nothing
+        switches them): whoever steps the cell or places the peg in contact uses a run's state
+        instead (`cell.run_state.RunState`: its own model, the stages switched)."""
         data = mujoco.MjData(self.model)
         mujoco.mj_resetDataKeyframe(self.model, data, self.model.key("home").id)
-        mujoco.mj_kinematics(self.model, data)
-        self.stage_contacts(data)
         mujoco.mj_forward(self.model, data)
         return data
 

@@ -11,11 +11,11 @@ from __future__ import annotations
 
 import math
 
-import mujoco
 import numpy as np
 
 from screwbench.cell.handle import Cell
 from screwbench.cell.probe import place_tool
+from screwbench.cell.run_state import RunState
 
 
 def press_offset(cell: Cell, q: np.ndarray, force_world: np.ndarray) -> np.ndarray:
@@ -40,25 +40,25 @@ def ramped_travel(t: float, speed: float, ramp_s: float) -> float:
 
 
 def press_against_wall(
-    cell: Cell,
-    data: mujoco.MjData,
+    run: RunState,
     normal_force_n: float,
     depth_m: float,
     azimuth_rad: float = 0.0,
 ) -> np.ndarray:
-    """Place the peg on the hole axis at `depth_m` and set the servos to push it against the
-    wall at `azimuth_rad` from the hole's +x axis (about its z) with a pure force of about
+    """Place the run's peg on the hole axis at `depth_m` and set the servos to push it against
+    the wall at `azimuth_rad` from the hole's +x axis (about its z) with a pure force of about
     `normal_force_n`.
 
     Returns:
         The set-point twist (world-aligned, at the tool) that produces the push.
     """
-    q = place_tool(cell, data, screw_pose(cell, depth_m, 0.0))
+    cell = run.cell
+    q = place_tool(run, screw_pose(cell, depth_m, 0.0))
     R_world_hole = cell.T_world_hole[:3, :3]
     direction = R_world_hole @ [math.cos(azimuth_rad), math.sin(azimuth_rad), 0.0]
     offset = press_offset(cell, q, normal_force_n * direction)
     cell.set_joint_targets(
-        data, cell.kinematics.solve_ik(screw_pose(cell, depth_m, 0.0, offset), q)
+        run.data, cell.kinematics.solve_ik(screw_pose(cell, depth_m, 0.0, offset), q)
     )
     return offset
 

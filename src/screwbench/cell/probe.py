@@ -2,7 +2,8 @@
 
 These are the numbers `screwbench cell --check` prints and the tests compare with closed-form
 values. They place the arm kinematically (IK, then `mj_forward`) or let it settle under its
-servos; nothing here changes the model.
+servos, in a run's state of their own where the contact stages matter (`cell.run_state`);
+nothing here changes the cell's model.
 """
 
 from __future__ import annotations
@@ -15,19 +16,22 @@ import numpy as np
 import pinocchio as pin
 
 from screwbench.cell.handle import Cell
+from screwbench.cell.run_state import RunState
 
 
-def place_tool(cell: Cell, data: mujoco.MjData, T_world_tool: np.ndarray) -> np.ndarray:
-    """Put the arm where the nominal tool frame is at `T_world_tool`; servos hold it there.
+def place_tool(run: RunState, T_world_tool: np.ndarray) -> np.ndarray:
+    """Put the run's arm where the nominal tool frame is at `T_world_tool`, servos holding it
+    there, and its contact stages set for where the peg now is.
 
     Returns:
         The joint positions (rad).
     """
+    cell, model, data = run.cell, run.model, run.data
     q = cell.kinematics.solve_ik(T_world_tool, cell.q_home)
     cell.hold_joints(data, q)
-    mujoco.mj_kinematics(cell.model, data)
-    cell.stage_contacts(data)  # the contacts of a chamfered peg depend on where it is
-    mujoco.mj_forward(cell.model, data)
+    mujoco.mj_kinematics(model, data)
+    run.stage_contacts()  # the contacts of a chamfered peg depend on where it is
+    mujoco.mj_forward(model, data)
     return q
 
 
@@ -48,21 +52,22 @@ def peg_wall_distance(cell: Cell, data: mujoco.MjData, distmax: float = 1e-3) ->
 
 
 def radial_clearance_m(
-    cell: Cell,
-    data: mujoco.MjData,
+    run: RunState,
     azimuth_rad: float,
     depth_m: float = 0.01,
     probe_offset_m: float = 0.0,
 ) -> float:
-    """Radial clearance of the bore in direction `azimuth_rad` (hole frame), measured.
+    """Radial clearance of the bore in direction `azimuth_rad` (hole frame), measured in
+    `run`.
 
     The peg is placed `probe_offset_m` off the axis towards `azimuth_rad`; the clearance is
     that offset plus the peg's distance to the wall.
     """
+    cell = run.cell
     u = np.array([math.cos(azimuth_rad), math.sin(azimuth_rad)])
     T = cell.T_world_hole @ _translation(probe_offset_m * u[0], probe_offset_m * u[1], depth_m)
-    place_tool(cell, data, T)
-    return probe_offset_m + peg_wall_distance(cell, data)
+    place_tool(run, T)
+    return probe_offset_m + peg_wall_distance(cell, run.data)
 
 
 @dataclass(frozen=True)
@@ -94,9 +99,9 @@ def side_load_penetration(
     behind its gripper spring would slam it into the wall at ~0.2 m/s), pushes it through the
     clearance against the wall, which must then carry it with micrometre penetration.
     """
-    m = cell.model
-    data = cell.make_data()
-    place_tool(cell, data, cell.T_world_hole @ _translation(0, 0, depth_m))
+    run = RunState(cell)
+    m, data = run.model, run.data
+    place_tool(run, cell.T_world_hole @ _translation(0, 0, depth_m))
     u_world = cell.T_world_hole[:3, :3] @ np.array(
         [math.cos(azimuth_rad), math.sin(azimuth_rad), 0.0]
     )

@@ -27,8 +27,8 @@ acts when its bound less its contact margin (MuJoCo makes contacts from the marg
 tau, `TAU_FLOOR_M` plus `MOTION_SAFETY` times how far the core
 would move within the period at its present velocity (across the bore, or along it for a part
 outside its band). The smallest bounds left out are the budgets. The guard (`Stepper`): the
-period is stepped in chunks of `stepping.REACH_CHECK_S`; after each, `moved` bounds how much
-nearer the peg has come to any partner (its tip's displacement, its tilt times the core's
+period is stepped in chunks of `stepping.REACH_CHECK_S`; after each, `closed_m` bounds how
+much nearer the peg has come to any partner (its tip's displacement, its tilt times the core's
 lever), and if that reaches a budget the period is stepped again from its start with every
 staged pair on. A switched-off pair can only make a contact once the peg has come within it,
 so a run is bit-identical to one with every staged pair evaluated (`run.prune_pairs=false`),
@@ -39,7 +39,7 @@ the tables.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import mujoco
@@ -192,28 +192,27 @@ def _half_extent(model: mujoco.MjModel, g: int, xmat: np.ndarray):
     return lambda d: geom_support_m(kind, size, R, d.tolist())
 
 
-class PairReach:
-    """The staged pairs the peg can reach in the next control period (module docstring).
+class ReachGeometry:
+    """What the bound knows of the staged pairs, fixed when the cell is built and shared by
+    all its runs (nothing here changes): per pair its peg geom's core (`PegCore`), its
+    partner's half-space and band (`PartnerBounds`) and MuJoCo's contact margin; `gaps` and
+    `bound` are functions of the peg's pose alone.
 
     Args:
-        model: the compiled cell.
         cores: per pair, its peg geom as a core.
         bounds: the partners' half-spaces, one row per pair.
-        tip_site: the peg's tip site (its z axis points into the hole).
         T_world_hole: the bore's frame.
         margin_m: per pair, MuJoCo's contact margin (a pair makes contacts from there on).
     """
 
     def __init__(
         self,
-        model: mujoco.MjModel,
         cores: list[PegCore],
         bounds: PartnerBounds,
-        tip_site: int,
         T_world_hole: np.ndarray,
         margin_m: np.ndarray,
     ) -> None:
-        self.model, self.bounds, self.tip_site = model, bounds, tip_site
+        self.bounds = bounds
         self.margin_m = np.asarray(margin_m, dtype=float)
         self.origin, self.axis = T_world_hole[:3, 3].copy(), T_world_hole[:3, 2].copy()
         self._radius = np.array([c.radius_m for c in cores])
@@ -228,16 +227,11 @@ class PairReach:
                 c.ball_radius_m,
                 True,
             )
-        self._extent = float(np.max(np.abs(np.r_[self._lo, self._hi]), initial=0.0))
+        self.extent_m = float(np.max(np.abs(np.r_[self._lo, self._hi]), initial=0.0))
+        self.radius_max_m = float(np.max(self._radius, initial=0.0))
         # how far the core's axial extent moves per radian of tilt (its ends and discs)
-        self._radius_max = float(np.max(self._radius, initial=0.0))
-        self._axial_lever = self._extent + self._radius_max
-        self.budget_across_m = self.budget_along_m = math.inf
-        self._velocity = np.zeros(6)
-        self._hole_axis = self.axis.tolist()
-        self._pose0, self._lever_across, self._sin_tilt = (0.0,) * 6, 0.0, 0.0
-        self._data: mujoco.MjData | None = None
-        self._pos = self._z = np.zeros(3)
+        self.axial_lever_m = self.extent_m + self.radius_max_m
+        self.hole_axis = self.axis.tolist()
 
     def gaps(self, tip_m: np.ndarray, axis: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
         """Per pair, lower bounds on its distance for the peg's tip at `tip_m` with its axis
@@ -250,7 +244,7 @@ class PairReach:
         z0, dz = float((tip_m - self.origin) @ self.axis), float(axis @ self.axis)
         n = len(b.support_m)
         if dz < 0.5:  # the peg lies across the bore: no band argument
-            return np.full(n, _ALWAYS), np.full(n, np.inf), self._extent
+            return np.full(n, _ALWAYS), np.full(n, np.inf), self.extent_m
         # A disc of the core at axis parameter t spans z(t) +- r sin(tilt) along the hole axis
         # and reaches (P(t) - o) . n + r along a radial n: the core's part within each band.
         spread = r * math.sqrt(max(0.0, 1.0 - dz * dz))
@@ -288,115 +282,104 @@ class PairReach:
         across, axial, _ = self.gaps(tip_m, axis)
         return np.minimum(across, axial)
 
-    def select(self, data: mujoco.MjData, horizon_s: float, candidates: np.ndarray) -> np.ndarray:
-        """The `candidates` (a mask over the pairs) the peg in `data` can reach within
-        `horizon_s`: a bound below tau, `TAU_FLOOR_M` plus `MOTION_SAFETY` times how far the
-        core would move (across the bore, or along it for a part outside its band) in
-        `horizon_s` at its present velocity. Keeps the pose and the budgets for `outran`: the
-        smallest bounds of the candidates left out."""
-        tip, axis = data.site_xpos[self.tip_site], data.site_xmat[self.tip_site][2::3]
-        if data is not self._data:  # the views `outran` reads
-            self._data, self._pos, self._z = data, tip, axis
-        across, axial, span = self.gaps(tip, axis)
+
+def closing_speeds_m_s(
+    twist: Sequence[float], hole_axis: Sequence[float], peg_axis: Sequence[float]
+) -> tuple[float, float, float]:
+    """How fast the peg closes its gaps, from its tip's twist (w, v; world): (the speed
+    across the hole axis, the signed speed along it, the rate of tilt: the angular velocity
+    less its spin about the peg's own axis, which does not move the core). Plain floats, the
+    operations of the 3-vector products they replace (tests/cell/test_reach.py checks them
+    against numpy's): `PairReach.select` runs every few control periods."""
+    w0, w1, w2, v0, v1, v2 = twist
+    a0, a1, a2 = hole_axis
+    u0, u1, u2 = peg_axis
+    v_along = v0 * a0 + v1 * a1 + v2 * a2
+    w_axial = w0 * u0 + w1 * u1 + w2 * u2
+    e0, e1, e2 = w0 - w_axial * u0, w1 - w_axial * u1, w2 - w_axial * u2
+    tilting = math.sqrt(e0 * e0 + e1 * e1 + e2 * e2)
+    v_across = math.sqrt(max(0.0, (v0 * v0 + v1 * v1 + v2 * v2) - v_along * v_along))
+    return v_across, v_along, tilting
+
+
+class PairReach:
+    """One run's selection of the staged pairs the peg can reach in the next control period
+    (module docstring): the pose and budgets of its last `select`, read through persistent
+    views into the run's MjData.
+
+    Args:
+        geometry: the cell's bounds of the pairs (`ReachGeometry`, shared).
+        model: the run's model.
+        data: the run's MjData.
+        tip_site: the peg's tip site (its z axis points into the hole).
+    """
+
+    def __init__(
+        self, geometry: ReachGeometry, model: mujoco.MjModel, data: mujoco.MjData, tip_site: int
+    ) -> None:
+        self.geometry, self.model, self.data, self.tip_site = geometry, model, data, tip_site
+        self.budget_across_m = self.budget_along_m = math.inf
+        self.lever_across_m, self.sin_tilt = 0.0, 0.0
+        self.pose0: tuple[float, ...] = (0.0,) * 6  # tip position and axis at the last select
+        self._velocity = np.zeros(6)
+        self._pos = data.site_xpos[tip_site]  # views: MuJoCo never reallocates them
+        self._z = data.site_xmat[tip_site][2::3]
+
+    def select(self, horizon_s: float, candidates: np.ndarray) -> np.ndarray:
+        """The `candidates` (a mask over the pairs) the peg can reach within `horizon_s`: a
+        bound below tau, `TAU_FLOOR_M` plus `MOTION_SAFETY` times how far the core would move
+        (across the bore, or along it for a part outside its band) in `horizon_s` at its
+        present velocity. Keeps the pose and the budgets for `outran`: the smallest bounds of
+        the candidates left out."""
+        g, tip, axis = self.geometry, self._pos, self._z
+        across, axial, span = g.gaps(tip, axis)
         # A pair makes contacts from its margin on: its distance to a contact is that much less.
-        across, axial = across - self.margin_m, axial - self.margin_m
-        self._pose0 = (*tip.tolist(), *axis.tolist())
-        self._lever_across = span + self._radius_max
-        self._sin_tilt = math.sqrt(max(0.0, 1.0 - float(axis @ self.axis) ** 2))
+        across, axial = across - g.margin_m, axial - g.margin_m
+        self.pose0 = (*tip.tolist(), *axis.tolist())
+        self.lever_across_m = span + g.radius_max_m
+        self.sin_tilt = math.sqrt(max(0.0, 1.0 - float(axis @ g.axis) ** 2))
         mujoco.mj_objectVelocity(
-            self.model, data, mujoco.mjtObj.mjOBJ_SITE, self.tip_site, self._velocity, 0
+            self.model, self.data, mujoco.mjtObj.mjOBJ_SITE, self.tip_site, self._velocity, 0
         )
-        # Across the bore only motion across its axis closes a gap, and a spin about the peg's
-        # own axis does not move its core; out of band, motion along the axis.
-        # (plain floats, the operations of the 3-vector products they replace)
-        w0, w1, w2, v0, v1, v2 = self._velocity.tolist()
-        a0, a1, a2 = self._hole_axis
-        u0, u1, u2 = axis.tolist()
-        v_along = v0 * a0 + v1 * a1 + v2 * a2
-        w_axial = w0 * u0 + w1 * u1 + w2 * u2
-        e0, e1, e2 = w0 - w_axial * u0, w1 - w_axial * u1, w2 - w_axial * u2
-        tilting = math.sqrt(e0 * e0 + e1 * e1 + e2 * e2)
-        v_across = math.sqrt(max(0.0, (v0 * v0 + v1 * v1 + v2 * v2) - v_along * v_along))
+        # Across the bore only motion across its axis closes a gap; out of band, motion along
+        # the axis.
+        v_across, v_along, tilting = closing_speeds_m_s(
+            self._velocity.tolist(), g.hole_axis, axis.tolist()
+        )
         scale = MOTION_SAFETY * horizon_s
         near = candidates & (
             (across < TAU_FLOOR_M + scale * (v_across + span * tilting))
-            | (axial < TAU_FLOOR_M + scale * (abs(v_along) + self._axial_lever * tilting))
+            | (axial < TAU_FLOOR_M + scale * (abs(v_along) + g.axial_lever_m * tilting))
         )
         left_out = candidates & ~near
         self.budget_across_m = float(across[left_out].min()) if left_out.any() else math.inf
         self.budget_along_m = float(axial[left_out].min()) if left_out.any() else math.inf
         return near
 
-    def moved(self, data: mujoco.MjData) -> tuple[float, float]:
-        """Upper bounds on how much nearer the peg in `data` has come to a partner since the
-        last `select`: across the bore (the tip's displacement across it, the tilt's over the
+    def closed_m(self) -> tuple[float, float]:
+        """Upper bounds on how much nearer the peg has come to a partner since the last
+        `select`: across the bore (the tip's displacement across it, the tilt's over the
         core's part in reach and its discs' radius, the band's shift along a tilted axis) and
         along it (the tip's displacement along the axis and the tilt's over the whole core).
-        Plain floats on persistent views: it runs every millisecond of simulated time."""
-        if data is not self._data:
-            self._data = data
-            self._pos = data.site_xpos[self.tip_site]
-            self._z = data.site_xmat[self.tip_site][2::3]
+        Plain floats on the persistent views (tests/cell/test_reach.py checks them against
+        numpy's): the stepper's guard runs it every millisecond of simulated time."""
         x, y, z = self._pos.tolist()
         u, v, w = self._z.tolist()
-        x0, y0, z0, u0, v0, w0 = self._pose0
-        ax, ay, az = self._hole_axis
-        dx, dy, dz = x - x0, y - y0, z - z0
-        along = abs(dx * ax + dy * ay + dz * az)
-        across = math.sqrt(max(0.0, dx * dx + dy * dy + dz * dz - along * along))
-        tilt = math.sqrt((u - u0) ** 2 + (v - v0) ** 2 + (w - w0) ** 2)
-        return (
-            across + self._lever_across * tilt + along * self._sin_tilt,
-            along + self._axial_lever * tilt,
-        )
-
-    def guard(self, data: mujoco.MjData) -> Callable[[], bool]:
-        """`outran(data)` (a fraction of 1) as a function of no arguments with the pose and
-        budgets of the last `select` bound to it: the stepper calls it after every chunk of a
-        period (`stepping.REACH_CHECK_S`), the arithmetic is `outran`'s."""
-        pos, zaxis = data.site_xpos[self.tip_site], data.site_xmat[self.tip_site][2::3]
-        x0, y0, z0, u0, v0, w0 = self._pose0
-        ax, ay, az = self._hole_axis
-        lever_across, sin_tilt, lever_along = self._lever_across, self._sin_tilt, self._axial_lever
-        budget_across, budget_along = 1.0 * self.budget_across_m, 1.0 * self.budget_along_m
-        sqrt = math.sqrt
-
-        def outran() -> bool:
-            x, y, z = pos.tolist()
-            u, v, w = zaxis.tolist()
-            dx, dy, dz = x - x0, y - y0, z - z0
-            along = abs(dx * ax + dy * ay + dz * az)
-            tilt = sqrt((u - u0) ** 2 + (v - v0) ** 2 + (w - w0) ** 2)
-            return (
-                sqrt(max(0.0, dx * dx + dy * dy + dz * dz - along * along))
-                + lever_across * tilt
-                + along * sin_tilt
-                >= budget_across
-                or along + lever_along * tilt >= budget_along
-            )
-
-        return outran
-
-    def outran(self, data: mujoco.MjData, fraction: float = 1.0) -> bool:
-        """Whether the peg in `data` has moved `fraction` of a budget since the last `select`
-        (at 1: it may have come within reach of a pair left out). `moved`'s arithmetic
-        inlined, operation for operation (the same floats), without its calls: the stepper's
-        guard runs it every millisecond of simulated time."""
-        if data is not self._data:
-            self._data = data
-            self._pos = data.site_xpos[self.tip_site]
-            self._z = data.site_xmat[self.tip_site][2::3]
-        x, y, z = self._pos.tolist()
-        u, v, w = self._z.tolist()
-        x0, y0, z0, u0, v0, w0 = self._pose0
-        ax, ay, az = self._hole_axis
+        x0, y0, z0, u0, v0, w0 = self.pose0
+        ax, ay, az = self.geometry.hole_axis
         dx, dy, dz = x - x0, y - y0, z - z0
         along = abs(dx * ax + dy * ay + dz * az)
         tilt = math.sqrt((u - u0) ** 2 + (v - v0) ** 2 + (w - w0) ** 2)
         return (
             math.sqrt(max(0.0, dx * dx + dy * dy + dz * dz - along * along))
-            + self._lever_across * tilt
-            + along * self._sin_tilt
-            >= fraction * self.budget_across_m
-            or along + self._axial_lever * tilt >= fraction * self.budget_along_m
+            + self.lever_across_m * tilt
+            + along * self.sin_tilt,
+            along + self.geometry.axial_lever_m * tilt,
         )
+
+    def outran(self, fraction: float = 1.0) -> bool:
+        """Whether the peg has moved `fraction` of a budget since the last `select` (at 1: it
+        may have come within reach of a pair left out; the stepper checks after every chunk
+        of a period, `stepping.REACH_CHECK_S`)."""
+        across, along = self.closed_m()
+        return across >= fraction * self.budget_across_m or along >= fraction * self.budget_along_m

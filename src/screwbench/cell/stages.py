@@ -94,20 +94,26 @@ class StageGeometry:
 
 
 class PairSwitch:
-    """Switches a cell's pairs on and off by pointing them at the parking geoms, and within the
+    """Switches a run's pairs on and off by pointing them at the parking geoms, and within the
     pairs a subclass's rule lets act (`candidates`: `ContactStages`' stage groups), keeps only
     those the peg can reach before the next call (`cell.reach`).
 
     Args:
-        model: the compiled cell (its `pair_geom1` and `pair_geom2` are what is switched).
+        model: the run's model (its `pair_geom1` and `pair_geom2` are what is switched: a
+            copy of the cell's, `cell.run_state`).
+        data: the run's MjData (where the peg is).
         pair_ids: the pairs it switches.
-        reach: the distance bounds of those pairs (None: no pruning).
+        reach: the pairs' reach in this run (None: no pruning).
     """
 
     def __init__(
-        self, model: mujoco.MjModel, pair_ids: np.ndarray, reach: PairReach | None = None
+        self,
+        model: mujoco.MjModel,
+        data: mujoco.MjData,
+        pair_ids: np.ndarray,
+        reach: PairReach | None = None,
     ) -> None:
-        self.model, self.reach = model, reach
+        self.model, self.data, self.reach = model, data, reach
         self.pair_ids = np.asarray(pair_ids, dtype=int)
         self.pegs = model.pair_geom1[self.pair_ids].copy()
         self.partners = model.pair_geom2[self.pair_ids].copy()
@@ -120,14 +126,12 @@ class PairSwitch:
         self._written: np.ndarray | None = None
         self._periods = 0  # updates since the last selection
 
-    def update(self, data: mujoco.MjData, horizon_s: float | None = None) -> None:
-        """Switch the pairs for the peg's pose in `data` (after mj_forward / mj_step); with
-        `horizon_s` (the time until the next call) only those the peg can reach by then."""
+    def update(self, horizon_s: float | None = None) -> None:
+        """Switch the pairs for the peg's pose (after mj_forward / mj_step); with `horizon_s`
+        (the time until the next call) only those the peg can reach by then."""
         raise NotImplementedError
 
-    def _switch(
-        self, data: mujoco.MjData, horizon_s: float | None, candidates: np.ndarray, new: bool
-    ) -> None:
+    def _switch(self, horizon_s: float | None, candidates: np.ndarray, new: bool) -> None:
         """Let `candidates` act, or with `horizon_s` those of them the peg can reach. The last
         selection stays valid while the peg is well within its budget (`outran` catches the
         rest); it is made afresh for `new` candidates, past half the budget, or every
@@ -137,13 +141,8 @@ class PairSwitch:
             self._write(candidates)
             return
         self._periods += 1
-        if (
-            new
-            or not self.pruned
-            or self._periods >= RESELECT_PERIODS
-            or self.reach.outran(data, 0.5)
-        ):
-            acting = self.reach.select(data, horizon_s, candidates)
+        if new or not self.pruned or self._periods >= RESELECT_PERIODS or self.reach.outran(0.5):
+            acting = self.reach.select(horizon_s, candidates)
             self._candidates, self.pruned = candidates, bool((candidates & ~acting).any())
             self._periods = 0
             self._write(acting)
@@ -151,11 +150,6 @@ class PairSwitch:
     def _any(self, candidates: np.ndarray) -> bool:
         """Whether any pair is a candidate (a subclass with fixed masks may cache it)."""
         return bool(candidates.any())
-
-    def outran(self, data: mujoco.MjData) -> bool:
-        """Whether the peg in `data` may have come within reach of a pair switched off at the
-        last selection (`Stepper` then steps the period again with every candidate on)."""
-        return self.reach is not None and self.reach.outran(data)
 
     def act_all(self) -> None:
         """Every candidate of the last update on."""
@@ -175,16 +169,17 @@ class ContactStages(PairSwitch):
     """The pair groups of a chamfered peg and the rule that switches them (module docstring).
 
     Args:
-        model: the compiled cell (its `pair_geom1` and `pair_geom2` are what is switched).
+        model, data: the run's (`PairSwitch`).
         geometry: peg and bore dimensions.
         mouth, capsule, cylinder: pair ids of the three groups.
         tip_site, T_world_hole: where the peg's end face is, and the bore's frame.
-        reach: the distance bounds of the pairs, in the order mouth, capsule, cylinder.
+        reach: the pairs' reach in this run, in the order mouth, capsule, cylinder.
     """
 
     def __init__(
         self,
         model: mujoco.MjModel,
+        data: mujoco.MjData,
         geometry: StageGeometry,
         *,
         mouth: np.ndarray,
@@ -194,7 +189,7 @@ class ContactStages(PairSwitch):
         T_world_hole: np.ndarray,
         reach: PairReach | None = None,
     ) -> None:
-        super().__init__(model, np.concatenate([mouth, capsule, cylinder]), reach)
+        super().__init__(model, data, np.concatenate([mouth, capsule, cylinder]), reach)
         self.geometry = geometry
         self.groups = {"mouth": mouth, "capsule": capsule, "cylinder": cylinder}
         self._group_of = np.repeat(np.arange(3), [len(mouth), len(capsule), len(cylinder)])
@@ -203,7 +198,9 @@ class ContactStages(PairSwitch):
         self._origin, self._axis = self.hole_origin.tolist(), self.hole_axis.tolist()
         self._masks: dict[tuple[bool, bool, bool], np.ndarray] = {}
         self._mask_any: dict[int, bool] = {}  # by id of a mask of `_masks`: whether any acts
-        self._views: tuple[mujoco.MjData, np.ndarray, np.ndarray] | None = None
+        # the peg's axis and tip: persistent views into `data` (MuJoCo never reallocates them)
+        self._axis_view = data.site_xmat[tip_site][2::3]
+        self._tip_view = data.site_xpos[tip_site]
 
     def stage(
         self, depth_m: float, cos_tilt: float, rim_offset_m: float = 0.0
@@ -226,16 +223,13 @@ class ContactStages(PairSwitch):
         capsule = cos_tilt >= math.cos(g.max_capsule_tilt_rad)
         return not side, side and capsule, side and not capsule
 
-    def update(self, data: mujoco.MjData, horizon_s: float | None = None) -> None:
-        """Switch the pairs for the peg's pose in `data` (after mj_forward / mj_step): the
-        stage's groups, and with `horizon_s` (the time until the next call) within them only
-        the pairs the peg can reach before then (`cell.reach`)."""
+    def update(self, horizon_s: float | None = None) -> None:
+        """Switch the pairs for the peg's pose (after mj_forward / mj_step): the stage's
+        groups, and with `horizon_s` (the time until the next call) within them only the pairs
+        the peg can reach before then (`cell.reach`)."""
         # Plain floats on persistent views: this runs every control period.
-        if self._views is None or self._views[0] is not data:
-            site = self.tip_site
-            self._views = (data, data.site_xmat[site][2::3], data.site_xpos[site])
-        u = self._views[1].tolist()  # the peg's axis, pointing into the hole
-        p = self._views[2].tolist()
+        u = self._axis_view.tolist()  # the peg's axis, pointing into the hole
+        p = self._tip_view.tolist()
         o, a, h = self._origin, self._axis, self.geometry.rim_above_tip_m
         rim = [p[i] - h * u[i] - o[i] for i in range(3)]
         depth = rim[0] * a[0] + rim[1] * a[1] + rim[2] * a[2]
@@ -243,7 +237,7 @@ class ContactStages(PairSwitch):
         active = self.stage(depth, u[0] * a[0] + u[1] * a[1] + u[2] * a[2], offset)
         groups = self._groups(active)
         new, self.active = active != self.active, active
-        self._switch(data, horizon_s, groups, new)
+        self._switch(horizon_s, groups, new)
 
     def _groups(self, active: tuple[bool, bool, bool] | None) -> np.ndarray:
         """Per pair of `pair_ids`: whether its group acts in the stage `active`."""

@@ -2,7 +2,8 @@
 a state unusable (`health_check`: a MuJoCo warning, a non-finite value).
 
 Every loop that drives a cell by set-points (the insertion loop, the point-contact bench, the
-friction probe, a settle at rest) advances it with a `Stepper`: `substeps` MuJoCo steps of one
+friction probe, a settle at rest) advances a run of it (`cell.run_state.RunState`: its own
+model, which is all the stepper writes) with a `Stepper`: `substeps` MuJoCo steps of one
 control period with the set-points held, the contact stages switched for where the peg now is
 (`cell.stages`; the stage also sets MuJoCo's step, finer in the mouth, and the count of
 substeps follows it; within the stage only the pairs the peg can reach in the period act, and
@@ -29,9 +30,10 @@ import mujoco
 import numpy as np
 
 from screwbench.cell.error_control import ErrorControl
-from screwbench.cell.handle import Cell
 from screwbench.cell.pairs import ContactAtStep
+from screwbench.cell.run_state import RunState
 from screwbench.cell.sensor import WrenchReader
+from screwbench.cell.stages import ContactStages
 from screwbench.units import whole_steps
 
 HEALTH_EVERY = 25  # control periods between checks for MuJoCo warnings and non-finite state
@@ -72,25 +74,27 @@ def mujoco_warnings_kept() -> Iterator[list[str]]:
 
 
 class Stepper:
-    """Advance a cell's `data` by control periods of `period_s` (module docstring).
+    """Advance a run of a cell by control periods of `period_s` (module docstring): its data,
+    with its own model (`cell.run_state`: what the stepper switches is the run's, never the
+    cell's).
 
     Args:
-        cell: the cell.
-        data: its state (`Cell.make_data`).
+        run: the run's state (`RunState`).
         period_s: the control period (a whole number of timesteps).
         reader: the F/T sensor's reader (default: one sampled at the period).
+        error_control: the step's error control (None: none).
     """
 
     def __init__(
         self,
-        cell: Cell,
-        data: mujoco.MjData,
+        run: RunState,
         period_s: float,
         reader: WrenchReader | None = None,
         error_control: ErrorControl | None = None,
     ) -> None:
-        self.cell, self.data, self.model = cell, data, cell.model
-        self._opt = cell.model.opt  # (a view of the model's options: one lookup fewer)
+        cell, data = run.cell, run.data
+        self.run, self.cell, self.data, self.model = run, cell, data, run.model
+        self._opt = run.model.opt  # (a view of the model's options: one lookup fewer)
         self.period_s = period_s
         self._timestep_s = 0.0
         self.substeps = self._substeps()
@@ -102,7 +106,7 @@ class Stepper:
         self._state = np.empty(mujoco.mj_stateSize(self.model, _STATE))
         self.error_control = error_control
         # the contact at each of the error control's steps (its time constant follows the step)
-        self._contact = None
+        self._contact: ContactAtStep | None = None
         if error_control is not None and cell.config.contact.timeconst_s is None:
             self._contact = ContactAtStep(self.model, cell.config, error_control.max_halvings)
         self._warning_number = data.warning.number  # a view into `data`
@@ -116,12 +120,12 @@ class Stepper:
         `HEALTH_EVERY` periods, from the first)."""
         if self._opt.timestep != self._timestep_s:  # a stage set a finer or coarser step
             self.substeps = self._substeps()
-        stages = self.cell.stages
-        pruned = stages is not None and stages.pruned
+        stages = self.run.stages
+        pruned = stages if stages is not None and stages.pruned else None
         if self.error_control is not None:
-            self._step_controlled(stages if pruned else None)
-        elif pruned:
-            self._step_pruned(stages)
+            self._step_controlled(pruned)
+        elif pruned is not None:
+            self._step_pruned(pruned)
         else:
             self._mj_step(self.substeps)
         self.cell.follow_grip_slip(self.data)
@@ -129,7 +133,7 @@ class Stepper:
         if k % HEALTH_EVERY == 0 and (reason := health_check(self.data)):
             return reason
         # which peg geoms meet what, from where the peg is and where it can be by the next call
-        self.cell.stage_contacts(self.data, self.period_s)
+        self.run.stage_contacts(self.period_s)
         return ""
 
     def _mj_step(self, n: int) -> None:
@@ -154,7 +158,7 @@ class Stepper:
             opt.disableflags = flags
         mujoco.mj_step(self.model, self.data, 1)
 
-    def _step_pruned(self, stages) -> None:
+    def _step_pruned(self, stages: ContactStages) -> None:
         """One period with some staged pairs off as out of reach: in chunks of
         `REACH_CHECK_S`, and again from the period's start with every pair of the stage on
         if the peg moved as far as the nearest switched-off pair (`cell.reach`)."""
@@ -165,7 +169,7 @@ class Stepper:
             self.repeated_periods += 1
             self._mj_step(self.substeps)
 
-    def _step_controlled(self, stages) -> None:
+    def _step_controlled(self, stages: ContactStages | None) -> None:
         """One period under error control (`cell.error_control`): in chunks at the control's
         present level of refinement; a chunk that leaves a contact deeper than the trip sends
         the period back to its start, one level finer, up to the finest (where it is kept
@@ -181,6 +185,7 @@ class Stepper:
                 break
             self._restore()
             if result == _OUTRAN:
+                assert stages is not None  # (only a pruned period outruns)
                 stages.act_all()
                 self.repeated_periods += 1
                 stages = None
@@ -198,7 +203,9 @@ class Stepper:
         mujoco.mj_setState(self.model, self.data, self._state, _STATE)
         self._warning_number[:] = self._warnings
 
-    def _chunks(self, stages, level: int, control) -> int:
+    def _chunks(
+        self, stages: ContactStages | None, level: int, control: ErrorControl | None
+    ) -> int:
         """Step the period at the step halved `level` times in chunks of `REACH_CHECK_S`;
         stop early with `_OUTRAN` if the peg outran the pruned pairs (`stages`, if given),
         or `_TRIPPED` if a chunk left a contact deeper than `control`'s trip (if given).
@@ -208,7 +215,8 @@ class Stepper:
         dt = opt.timestep
         substeps = self.substeps << level
         chunk = max(1, int(REACH_CHECK_S / self._timestep_s + 1e-9)) << level
-        outran = stages.reach.guard(d) if stages is not None else None
+        reach = stages.reach if stages is not None else None
+        outran = reach.outran if reach is not None else None
         too_deep = control.too_deep if control is not None else None
         step, clock, spent, done, result = mujoco.mj_step, time.perf_counter, 0.0, 0, _DONE
         flags = opt.disableflags

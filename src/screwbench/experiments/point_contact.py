@@ -32,7 +32,7 @@ from typing import Any
 import numpy as np
 
 from screwbench import theory
-from screwbench.cell import Cell, CellConfig, build_cell
+from screwbench.cell import Cell, CellConfig, RunState, build_cell
 from screwbench.cell.motion import press_offset, ramped_travel, rotation_matrix
 from screwbench.cell.probe import place_tool
 from screwbench.cell.stepping import Stepper
@@ -145,7 +145,8 @@ class _Bench:
     def __init__(self, scenario: Scenario, cell: Cell) -> None:
         pc, c = section_of(scenario), scenario.controller
         self.cell, self.pc = cell, pc
-        self.data = cell.make_data()
+        self.state = RunState(cell)  # the bench's own model and data
+        self.data = self.state.data
         self.beta = pc.plane_tilt_rad
         v_a = c.insertion_speed_m_s
         self.spin = v_a * scenario.effective_r_over_h / (0.5 * cell.config.peg_diameter_m)
@@ -160,7 +161,7 @@ class _Bench:
             period_s=period,
         )
         self.T0 = cell.T_world_tool_at_depth(pc.contact_depth_m)
-        self.q0 = place_tool(cell, self.data, self.T0)
+        self.q0 = place_tool(self.state, self.T0)
         # The servos push with a pure force of ~N onto the plane (the face normal points at +x).
         b = self.beta
         normal_world = cell.T_world_hole[:3, :3] @ np.array([math.cos(b), 0.0, -math.sin(b)])
@@ -183,7 +184,7 @@ class _Bench:
         cell, data, st = self.cell, self.data, self.stages
         n_periods = int(round(st.t_end_s / st.period_s))
         table = np.zeros((n_periods, len(COLUMNS)))
-        stepper = Stepper(cell, data, st.period_s)
+        stepper = Stepper(self.state, st.period_s)
         stage = np.zeros(n_periods, dtype=int)  # 0 settle, 1 linear, 2 screw
         forces = np.zeros((n_periods, 3))  # in the tool frame of the stage start
         status, reason = "completed", f"slid {2 * self.pc.stage_m * 1e3:g} mm"

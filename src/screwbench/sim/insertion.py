@@ -23,7 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from screwbench.cell import Cell
+from screwbench.cell import Cell, RunState
 from screwbench.cell.error_control import ErrorControl
 from screwbench.cell.stepping import Stepper, health_check
 from screwbench.control import InsertionController, joint_increment
@@ -125,11 +125,12 @@ class _Loop:
     def __init__(self, cell: Cell, controller: InsertionController, limits: InsertionLimits):
         gains = controller.gains
         self.cell, self.controller, self.limits = cell, controller, limits
-        self.data = data = cell.make_data()
+        run = RunState(cell)  # the run's own model and data: the cell's model stays as built
+        self.data = data = run.data
         self.period = gains.period_s
         ec = cell.config.error_control
         control = None if ec is None else ErrorControl(config=ec)
-        self.stepper = Stepper(cell, data, self.period, error_control=control)
+        self.stepper = Stepper(run, self.period, error_control=control)
         self.reader = self.stepper.reader
         kin = cell.kinematics
         self.joint_limits = JointLimits(
