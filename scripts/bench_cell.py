@@ -30,6 +30,7 @@ import mujoco
 
 from screwbench import CellConfig, build_cell
 from screwbench.cell.motion import press_against_wall
+from screwbench.cell.run_state import RunState
 from screwbench.cell.stepping import Stepper
 
 LINES = (
@@ -114,25 +115,28 @@ def main() -> None:
     m = cell.model
     dt = m.opt.timestep
 
-    free = cell.make_data()
+    free_run = RunState(cell)
+    free = free_run.data
     # as a run has it above the hole: every staged pair and the arm's table test off (no link
     # can reach the table within a period), the same switching the pressed lines get below
-    cell.stage_contacts(free, 0.012)
-    t_free = _time_steps(m, free, args.steps)
+    free_run.stage_contacts(0.012)
+    t_free = _time_steps(free_run.model, free, args.steps)
 
-    pressed = cell.make_data()
-    press_against_wall(cell, pressed, 20.0, 0.01)
+    run = RunState(cell)
+    pressed = run.data
+    press_against_wall(run, 20.0, 0.01)
     for _ in range(300):
-        mujoco.mj_step(m, pressed)
+        mujoco.mj_step(run.model, pressed)
     ncon = pressed.ncon
-    t_contact = _time_steps(m, pressed, args.steps)
+    t_contact = _time_steps(run.model, pressed, args.steps)
     # The pairs a resting peg can reach within a 12 ms control period (`cell.reach`); the
     # state is re-pressed from the same start so that both measure the same contact.
-    cell.stage_contacts(pressed, 0.012)
-    acting, pruned = int(cell.stages.acting.sum()), cell.stages.pruned
-    t_pruned = _time_steps(m, pressed, args.steps)
+    run.stage_contacts(0.012)
+    assert run.stages is not None
+    acting, pruned = int(run.stages.acting.sum()), run.stages.pruned
+    t_pruned = _time_steps(run.model, pressed, args.steps)
     # As a run steps: control periods through the Stepper (from the same pressed state)
-    stepper = Stepper(cell, pressed, 0.012)
+    stepper = Stepper(run, 0.012)
     periods = max(1, args.steps // stepper.substeps)
     t_run = float("inf")
     for _ in range(3):
@@ -140,7 +144,6 @@ def main() -> None:
         for _ in range(periods):
             stepper.advance()
         t_run = min(t_run, stepper.step_time_s / round((pressed.time - before) / dt))
-    cell.stage_contacts(pressed)  # every staged pair again
 
     print(
         f"cell {cell.profile.name}: timestep {dt * 1e3:g} ms, {cell.config.hole_facets} "

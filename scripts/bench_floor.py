@@ -42,6 +42,7 @@ import numpy as np
 
 from screwbench import build_cell, run_scenario
 from screwbench.cell.motion import press_against_wall
+from screwbench.cell.run_state import RunState
 from screwbench.errors import ScrewConstraintWarning
 from screwbench.scenario import load_scenario
 from screwbench.studies.random_sweep import load_sweep_file, random_jobs
@@ -53,20 +54,22 @@ _STATE = mujoco.mjtState.mjSTATE_INTEGRATION
 DT_S = load_scenario(TABLE5).cell_config().timestep_s  # the run's step at the defaults
 
 
-def _cell_state(pressed: bool, mouth: bool = False):
-    """The cell and an MjData: the arm at home, or the peg pressed on the wall (20 N, 10 mm
-    deep) with the pairs it can reach in a 12 ms period acting, stepped 300 steps to rest."""
+def _cell_state(pressed: bool, mouth: bool = False) -> tuple[RunState, mujoco.MjData]:
+    """A run of the cell (its `model`) and its MjData: the arm at home, or the peg pressed on
+    the wall (20 N, 10 mm deep) with the pairs it can reach in a 12 ms period acting, stepped
+    300 steps to rest."""
     cell = build_cell(load_scenario(TABLE5).cell_config())  # as a Table 5 run builds it
-    data = cell.make_data()
+    run = RunState(cell)
+    data = run.data
     if pressed:
-        press_against_wall(cell, data, 20.0, 0.01)
-    cell.stage_contacts(data, 0.012)  # the reachable pairs, or none in free space
-    mujoco.mj_step(cell.model, data, 300)
+        press_against_wall(run, 20.0, 0.01)
+    run.stage_contacts(0.012)  # the reachable pairs, or none in free space
+    mujoco.mj_step(run.model, data, 300)
     if pressed:
-        cell.stage_contacts(data, 0.012)
+        run.stage_contacts(0.012)
     if mouth:  # (after the staging, which sets the run's step while no mouth pair acts)
-        cell.model.opt.timestep = cell.config.mouth_timestep_s or cell.config.timestep_s
-    return cell, data
+        run.model.opt.timestep = cell.config.mouth_timestep_s or cell.config.timestep_s
+    return run, data
 
 
 def _loop_us(model: mujoco.MjModel, data: mujoco.MjData, steps: int) -> float:

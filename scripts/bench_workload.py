@@ -22,7 +22,7 @@ from pathlib import Path
 from unittest import mock
 
 import screwbench.cell.build as build
-import screwbench.cell.handle as handle
+import screwbench.cell.run_state as run_state
 import screwbench.cell.stages as stages
 import screwbench.cell.stepping as stepping
 from screwbench import load_scenario, run_scenario
@@ -54,7 +54,7 @@ PUT_BACK: dict[str, Callable[[], mock._patch]] = {
         build, "skip_static_bodies", lambda spec: None
     ),
     "unmatched bits kept": lambda: mock.patch.object(build, "clear_unmatched_bits", lambda m: None),
-    "arm/table every step": lambda: mock.patch.object(handle.TableReach, "of", _no_table_reach),
+    "arm/table every step": lambda: mock.patch.object(run_state.TableReach, "of", _no_table_reach),
     "sensors every step": lambda: mock.patch.object(stepping, "_SENSOR", 0),
     "parked pairs' peg side": _peg_side_unparked,
 }

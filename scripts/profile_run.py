@@ -20,7 +20,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-import screwbench.cell.handle as handle
+import screwbench.cell.run_state as run_state
 import screwbench.cell.stepping as stepping
 import screwbench.sim.insertion as insertion
 from screwbench import load_scenario, run_scenario
@@ -35,7 +35,7 @@ STAGES = {
 PARTS = [
     (stepping.Stepper, "_mj_step", "MuJoCo steps"),
     (stepping.Stepper, "_step_pruned", "a pruned period (steps, checks, repeats)"),
-    (handle.Cell, "stage_contacts", "stage update and pair selection"),
+    (run_state.RunState, "stage_contacts", "stage update and pair selection"),
     (insertion._Loop, "_next_set_point", "Eq. 41/42 and the Jacobian solve"),
     (stepping.Stepper, "wrench", "the sensor model"),
     (insertion._Loop, "run", "the whole loop"),
@@ -63,7 +63,7 @@ def main() -> None:
     advance = stepping.Stepper.advance
 
     def staged_advance(self):
-        d, stages = self.data, self.cell.stages
+        d, stages = self.data, self.run.stages
         name = STAGES.get(stages.active if stages else None, "no stages")
         before = (d.timer[T.mjTIMER_STEP].duration, d.timer[T.mjTIMER_COL_NARROW].duration)
         steps = d.timer[T.mjTIMER_STEP].number

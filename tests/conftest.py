@@ -1,5 +1,7 @@
 """Shared fixtures and constants: cells are cached per configuration (building one takes ~20
-ms, but tests reuse them across modules); `SCENARIOS` is the shipped scenarios folder."""
+ms, but tests reuse them across modules; nothing that steps or places a peg writes a cell's
+model, each has a `cell.run_state.RunState` of its own); `SCENARIOS` is the shipped scenarios
+folder."""
 
 from __future__ import annotations
 

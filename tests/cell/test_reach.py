@@ -176,3 +176,51 @@ def test_geom_support_is_the_farthest_surface_point_along_a_direction():
         assert farthest - 1e-15 <= cylinder <= farthest + size[0] * (1 - math.cos(math.pi / 3600))
         assert reach.geom_support_m(int(mujoco.mjtGeom.mjGEOM_SPHERE), size, R, d) == size[0]
         assert reach.geom_support_m(int(mujoco.mjtGeom.mjGEOM_MESH), size, R, d) is None
+
+
+def test_the_closing_speeds_are_numpys_projections():
+    """`closing_speeds_m_s` (plain floats) against numpy's vector products: the speed across
+    the hole axis, the signed speed along it, and the angular velocity less its spin about the
+    peg's own axis."""
+    rng = np.random.default_rng(11)
+    for _ in range(200):
+        twist = rng.normal(size=6) * rng.choice([1e-6, 1e-3, 1.0])
+        a, u = (v / np.linalg.norm(v) for v in rng.normal(size=(2, 3)))
+        w, v = twist[:3], twist[3:]
+        along = v @ a
+        expected = (np.linalg.norm(v - along * a), along, np.linalg.norm(w - (w @ u) * u))
+        got = reach.closing_speeds_m_s(twist.tolist(), a.tolist(), u.tolist())
+        scale = np.linalg.norm(twist)
+        assert got == pytest.approx(expected, rel=1e-9, abs=1e-12 * scale)
+
+
+def test_the_motion_bound_is_numpys_displacement_and_tilt(irb_cell):
+    """`PairReach.closed_m` (plain floats on the run's views) against numpy: the tip's
+    displacement across and along the hole axis since the last selection, and the change of
+    the peg's axis times the core's levers."""
+    run, rng = RunState(irb_cell), np.random.default_rng(5)
+    st = run.stages
+    tip, axis = run.data.site_xpos[st.tip_site], run.data.site_xmat[st.tip_site][2::3]
+    hole_axis = irb_cell.T_world_hole[:3, 2]
+    for _ in range(20):
+        _place(run, *rng.uniform(-0.1e-3, 0.1e-3, 2), 5e-3, math.radians(rng.uniform(0, 1)), 0.0)
+        st.reach.select(0.012, np.ones(len(st.pair_ids), dtype=bool))
+        tip0, axis0 = tip.copy(), axis.copy()
+        _place(
+            run, *rng.uniform(-0.1e-3, 0.1e-3, 2), rng.uniform(4e-3, 6e-3),
+            math.radians(rng.uniform(0, 1)), rng.uniform(0, 2 * math.pi),
+        )  # fmt: skip
+        d = tip - tip0
+        along = abs(d @ hole_axis)
+        tilt = np.linalg.norm(axis - axis0)
+        sin_tilt = np.linalg.norm(np.cross(axis0, hole_axis))
+        across = np.linalg.norm(d - (d @ hole_axis) * hole_axis)
+        expected = (
+            across + st.reach.lever_across_m * tilt + along * sin_tilt,
+            along + st.reach.geometry.axial_lever_m * tilt,
+        )
+        assert tilt > 0 and along > 0
+        assert st.reach.closed_m() == pytest.approx(expected, rel=1e-9, abs=1e-15)
+        budget = st.reach.closed_m()[1]  # at a budget of exactly that: outran, not below it
+        st.reach.budget_across_m, st.reach.budget_along_m = math.inf, budget
+        assert st.reach.outran() and not st.reach.outran(1.0 + 1e-9)

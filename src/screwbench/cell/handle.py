@@ -8,6 +8,7 @@ makes it; nothing writes its model after that: a run switches its own copy
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -171,9 +172,9 @@ class Cell:
 
     def joint_targets(self, data: mujoco.MjData) -> np.ndarray:
         """The servos' current set-points (the ramp's state with `setpoint_ramp_s`)."""
-        if self.config.setpoint_ramp_s is None:
-            return data.ctrl[self.actuator_ids].copy()
-        return data.act[self.actuator_ids].copy()
+        source = data.ctrl if self.config.setpoint_ramp_s is None else data.act
+        targets: np.ndarray = source[self.actuator_ids].copy()
+        return targets
 
     def follow_grip_slip(self, data: mujoco.MjData) -> None:
         """Where the grasp's torsion is at its friction torque, the peg has turned in the
@@ -225,7 +226,7 @@ class Cell:
         q = self.q_home if q is None else q
         J = self.kinematics.tool_jacobian(q, "local")
         kq = self.model.actuator_gainprm[self.actuator_ids, 0]
-        C = J @ np.diag(1.0 / kq) @ J.T
+        C: np.ndarray = J @ np.diag(1.0 / kq) @ J.T
         if not self.config.tool.rigid:
             K, z_c = tool_spring(self.config)
             C = C + tip_compliance(K, z_c, self.config.peg_length_m)
@@ -234,7 +235,8 @@ class Cell:
         R = self.kinematics.T_world_tool(q)[:3, :3]
         R6 = np.zeros((6, 6))
         R6[:3, :3] = R6[3:, 3:] = R
-        return R6 @ C @ R6.T
+        world: np.ndarray = R6 @ C @ R6.T
+        return world
 
     def wrench_reader(self, sample_period_s: float | None = None) -> WrenchReader:
         """A reader of this cell's F/T sensor (tare model = the true load below the gauges)."""
@@ -266,6 +268,9 @@ class Cell:
         offset = data.site_xpos[self.peg_tip_site] - self.T_world_hole[:3, 3]
         return float(offset @ self.T_world_hole[:3, 2])
 
-    def T_world_tool_at_depth(self, depth_m: float, lateral_m=(0.0, 0.0)) -> np.ndarray:
+    def T_world_tool_at_depth(
+        self, depth_m: float, lateral_m: Sequence[float] = (0.0, 0.0)
+    ) -> np.ndarray:
         """Nominal tool pose on the nominal hole axis at `depth_m` (+ a lateral offset)."""
-        return self.T_world_hole_nominal @ pose(np.eye(3), np.r_[lateral_m, depth_m])
+        T: np.ndarray = self.T_world_hole_nominal @ pose(np.eye(3), np.r_[lateral_m, depth_m])
+        return T

@@ -26,7 +26,8 @@ def press_offset(cell: Cell, q: np.ndarray, force_world: np.ndarray) -> np.ndarr
     A pure force keeps the peg parallel to the wall; a translation-only set-point would also
     twist the peg through the arm's compliance coupling and wedge it in two-point contact.
     """
-    return cell.tcp_compliance(q, "world_aligned") @ np.r_[force_world, np.zeros(3)]
+    twist: np.ndarray = cell.tcp_compliance(q, "world_aligned") @ np.r_[force_world, np.zeros(3)]
+    return twist
 
 
 def ramped_travel(t: float, speed: float, ramp_s: float) -> float:
@@ -83,4 +84,5 @@ def rotation_matrix(rotvec: np.ndarray) -> np.ndarray:
         return np.eye(3)
     k = rotvec / angle
     K = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
-    return np.eye(3) + math.sin(angle) * K + (1 - math.cos(angle)) * K @ K
+    R: np.ndarray = np.eye(3) + math.sin(angle) * K + (1 - math.cos(angle)) * K @ K
+    return R

@@ -5,6 +5,7 @@ equivalent elastic centre), and the sensor's sampling and latency in MuJoCo's se
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 
 import mujoco
 import numpy as np
@@ -121,7 +122,9 @@ def _add_grip_slip(spec: mujoco.MjSpec, joint: str, stiffness: float, torque_nm:
     act.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
 
 
-def set_inertia(body: mujoco.MjsBody, mass: float, com, radius: float, height: float) -> None:
+def set_inertia(
+    body: mujoco.MjsBody, mass: float, com: Sequence[float], radius: float, height: float
+) -> None:
     """A solid cylinder's inertia (about the body's axis) for `mass` at `com`."""
     body.explicitinertial = True
     body.mass = mass

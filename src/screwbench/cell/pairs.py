@@ -5,6 +5,7 @@ and the table."""
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import Any
 
 import mujoco
@@ -122,7 +123,7 @@ def _physical_impedance(
     return cfg.contact.physical_impedance(contact_radii_m(cfg), mass, timestep_s)
 
 
-def _rows_of(model: mujoco.MjModel, solimp) -> tuple[np.ndarray, np.ndarray]:
+def _rows_of(model: mujoco.MjModel, solimp: Sequence[float]) -> tuple[np.ndarray, np.ndarray]:
     """The pairs and the geoms whose impedance is `solimp`."""
     marker = np.array(solimp)
     return (
@@ -149,8 +150,8 @@ class ContactAtStep:
     ... times), for a contact whose time constant is 2 steps (`ContactConfig.timeconst_s` None;
     a set one is the same at every step): a finer step makes a faster contact, as a run at that
     step uniformly would have it; the static stiffness is the same at every step
-    (`ContactConfig.physical_impedance`). `apply(level)` writes one of them into the model (the
-    error control's finer steps, `cell.error_control`).
+    (`ContactConfig.physical_impedance`). `apply(level)` writes one of them into the run's model
+    (the error control's finer steps, `cell.error_control`; the run's own copy: `cell.run_state`).
     """
 
     def __init__(self, model: mujoco.MjModel, cfg: CellConfig, halvings: int) -> None:

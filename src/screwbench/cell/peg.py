@@ -33,7 +33,8 @@ def _taper_vertices(cfg: CellConfig, T_err: np.ndarray, facets: int = 128) -> np
     local = np.vstack(
         [np.column_stack([r * np.cos(a), r * np.sin(a), np.full(facets, z)]) for z, r in rings]
     )
-    return local @ T_err[:3, :3].T + T_err[:3, 3]
+    points: np.ndarray = local @ T_err[:3, :3].T + T_err[:3, 3]
+    return points
 
 
 @dataclass(frozen=True)
@@ -129,7 +130,8 @@ def _tip_vertices(cfg: CellConfig, T_err: np.ndarray) -> np.ndarray:
         np.column_stack([rr * sec * np.cos(angles), rr * sec * np.sin(angles), np.full(n, L - h)])
         for h, rr in _tip_profile(cfg)
     ]
-    return np.vstack(rings) @ T_err[:3, :3].T + T_err[:3, 3]
+    points: np.ndarray = np.vstack(rings) @ T_err[:3, :3].T + T_err[:3, 3]
+    return points
 
 
 def _set_solid_cylinder_inertia(peg: mujoco.MjsBody, cfg: CellConfig, T_err: np.ndarray) -> None:

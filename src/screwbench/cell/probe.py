@@ -44,7 +44,7 @@ def peg_wall_distance(cell: Cell, data: mujoco.MjData, distmax: float = 1e-3) ->
     margin = cell.config.contact.margin_m
     return (
         min(
-            mujoco.mj_geomDistance(cell.model, data, cell.peg_geom, int(g), distmax, None)
+            float(mujoco.mj_geomDistance(cell.model, data, cell.peg_geom, int(g), distmax, None))
             for g in cell.hole_geom_ids
         )
         - margin
@@ -222,4 +222,5 @@ def chain_modes_hz(cell: Cell) -> np.ndarray:
         dof = m.jnt_dofadr[m.actuator_trnid[cell.grip_actuator, 0]]
         K[dof, dof] += m.actuator_gainprm[cell.grip_actuator, 0]
     w2 = scipy.linalg.eigh(K, M, eigvals_only=True)
-    return np.sqrt(np.maximum(w2, 0.0)) / (2 * math.pi)
+    modes_hz: np.ndarray = np.sqrt(np.maximum(w2, 0.0)) / (2 * math.pi)
+    return modes_hz

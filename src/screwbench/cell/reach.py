@@ -39,7 +39,7 @@ the tables.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import mujoco
@@ -184,12 +184,20 @@ def geom_support_m(
     return None
 
 
-def _half_extent(model: mujoco.MjModel, g: int, xmat: np.ndarray):
+def _half_extent(
+    model: mujoco.MjModel, g: int, xmat: np.ndarray
+) -> Callable[[np.ndarray], float] | None:
     """The geom's support about its centre in a direction (a function of it), or None."""
     kind, size, R = int(model.geom_type[g]), model.geom_size[g].tolist(), xmat.tolist()
     if geom_support_m(kind, size, R, (1.0, 0.0, 0.0)) is None:
         return None
-    return lambda d: geom_support_m(kind, size, R, d.tolist())
+
+    def half(d: np.ndarray) -> float:
+        support = geom_support_m(kind, size, R, d.tolist())
+        assert support is not None  # (a shape it covers, checked above)
+        return support
+
+    return half
 
 
 class ReachGeometry:
@@ -280,7 +288,8 @@ class ReachGeometry:
     def bound(self, tip_m: np.ndarray, axis: np.ndarray) -> np.ndarray:
         """Per pair, a lower bound on its distance (`gaps`)."""
         across, axial, _ = self.gaps(tip_m, axis)
-        return np.minimum(across, axial)
+        nearest: np.ndarray = np.minimum(across, axial)
+        return nearest
 
 
 def closing_speeds_m_s(
@@ -347,7 +356,7 @@ class PairReach:
             self._velocity.tolist(), g.hole_axis, axis.tolist()
         )
         scale = MOTION_SAFETY * horizon_s
-        near = candidates & (
+        near: np.ndarray = candidates & (
             (across < TAU_FLOOR_M + scale * (v_across + span * tilting))
             | (axial < TAU_FLOOR_M + scale * (abs(v_along) + g.axial_lever_m * tilting))
         )

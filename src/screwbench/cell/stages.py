@@ -31,7 +31,8 @@ to 1.0 us a free step.
 
 Within the stage's groups, a caller that says when it will next call (`Stepper`: every control
 period) gets only the pairs the peg can reach before then (`cell.reach`: the facets beside the
-peg). `ContactStages.update` writes the pairs only when the set changes.
+peg). `ContactStages.update` writes the pairs only when the set changes, into the run's own
+model (`cell.run_state`: the cell's compiled model keeps every pair as built).
 """
 
 from __future__ import annotations
@@ -80,8 +81,15 @@ class StageGeometry:
 
     @classmethod
     def of(
-        cls, *, rim_above_tip_m, radius_m, bore_top_m, top_face_m, radial_clearance_m
+        cls,
+        *,
+        rim_above_tip_m: float,
+        radius_m: float,
+        bore_top_m: float,
+        top_face_m: float,
+        radial_clearance_m: float,
     ) -> StageGeometry:
+        """The geometry, with the capsule's largest tilt from the clearance."""
         phantom = PHANTOM_FRACTION * radial_clearance_m
         return cls(
             rim_above_tip_m=rim_above_tip_m,

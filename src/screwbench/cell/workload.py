@@ -16,7 +16,7 @@ against the table while no link can reach it.
   broad phase.
 - The arm and the table (`TableReach`). The arm's collision capsules meet the table through
   the broad phase every step although the links are 14-58 cm above it at home. Each control
-  period `Cell.stage_contacts` asks whether any link could come within contact of the table
+  period `RunState.stage_contacts` asks whether any link could come within contact of the table
   before the next call: a lower bound on the gap (each arm geom's lowest point against the
   table's top face: a geom above that plane is at least that far from anything below it) less
   the geoms' margins, against `FLOOR_M` plus `MOTION_SAFETY` times how far the link moves in
@@ -91,7 +91,8 @@ class TableReach:
     """Switches the arm's collision geoms off while none can reach the table (module docstring).
 
     Args:
-        model: the compiled cell (its `geom_contype` is what is switched).
+        model: a run's model (its `geom_contype` is what is switched: a copy of the cell's,
+            `cell.run_state`).
         arm_geoms: the arm's collision geoms.
         tables: the static geoms they meet (through their conaffinity).
     """

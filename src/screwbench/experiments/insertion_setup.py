@@ -149,7 +149,7 @@ def _refuse_unreachable_twist(scenario: Scenario, radius_m: float, arm: _ArmFact
             )
 
 
-def validity(result: RunResult, *, radial_clearance_m: float | None) -> tuple[list, list]:
+def validity(result: RunResult, *, radial_clearance_m: float | None) -> tuple[list[str], list[str]]:
     """(warnings, invalid reasons) of an insertion run (`sim.validity`)."""
     sensor, summary = result.scenario.sensor, result.summary
     drift = sensor.drift_sd_n_s * (summary.get("sim_time_s") or 0.0)
