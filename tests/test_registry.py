@@ -165,7 +165,7 @@ class _Push(Experiment):
 def test_a_new_experiment_registers_with_its_own_section(tmp_path):
     path = tmp_path / "push.yaml"
     path.write_text("experiment: push\npush:\n  depth_mm: 1.5\n")
-    with EXPERIMENTS.registered("push", _Push()):
+    with EXPERIMENTS.registered(_Push()):
         s = load_scenario(path)
         assert isinstance(s.section, _PushSection) and s.section.depth_m == pytest.approx(1.5e-3)
         result = run_scenario(s)

@@ -2,8 +2,10 @@
 control strategies, fixtures, output writers), looked up by the name a scenario uses.
 
 An unknown name raises `UnknownNameError` naming the parameter, the valid names and the closest
-one, so the user sees the fix. Entries may be registered as factories (called on lookup, for
-entries that read files) or as values.
+one, so the user sees the fix. Entries are registered as values under the name they carry
+(their `name` attribute: a name is spelled once, in its class), or as factories under a given
+name (called on lookup, for entries that read files: the entry's own `name` must match, which
+the registry test checks).
 """
 
 from __future__ import annotations
@@ -34,9 +36,9 @@ class Registry(Generic[T]):
         self.error = error
         self._entries: dict[str, Callable[[], T]] = {}
 
-    def add(self, name: str, entry: T) -> T:
-        """Register a value under `name`; returns it."""
-        self.add_factory(name, lambda: entry)
+    def add(self, entry: T) -> T:
+        """Register a value under its own `name` (a class attribute); returns it."""
+        self.add_factory(name_of(entry), lambda: entry)
         return entry
 
     def add_factory(self, name: str, factory: Callable[[], T]) -> Callable[[], T]:
@@ -47,13 +49,14 @@ class Registry(Generic[T]):
         return factory
 
     @contextmanager
-    def registered(self, name: str, entry: T) -> Iterator[T]:
-        """`entry` registered as `name` inside the block only (a plugin tried out, a test)."""
-        self.add(name, entry)
+    def registered(self, entry: T) -> Iterator[T]:
+        """`entry` registered (under its `name`) inside the block only (a plugin tried out, a
+        test)."""
+        self.add(entry)
         try:
             yield entry
         finally:
-            del self._entries[name]
+            del self._entries[name_of(entry)]
 
     def get(self, name: str) -> T:
         """The entry registered as `name`.
@@ -72,6 +75,10 @@ class Registry(Generic[T]):
         if name not in self._entries:
             raise self.error(param or self.param, self.kind, name, self.names())
 
+    def entries(self) -> Iterator[T]:
+        """Every entry, in registration order."""
+        return (self.get(name) for name in self._entries)
+
     def names(self) -> tuple[str, ...]:
         return tuple(self._entries)
 
@@ -83,3 +90,11 @@ class Registry(Generic[T]):
 
     def __len__(self) -> int:
         return len(self._entries)
+
+
+def name_of(entry: object) -> str:
+    """The registry name an entry carries (its class's `name`)."""
+    name = getattr(entry, "name", None)
+    if not isinstance(name, str) or not name:
+        raise TypeError(f"{entry!r} has no name to register it by")  # a bug, not bad input
+    return name

@@ -48,12 +48,14 @@ from __future__ import annotations
 import math
 from abc import ABC, abstractmethod
 from dataclasses import dataclass, field
+from typing import ClassVar
 
 import mujoco
 import numpy as np
 
 from screwbench.cell.config import CellConfig
 from screwbench.cell.elastic import PATCH_SOLIMP, set_patch_impedance
+from screwbench.cell.hertz import conformal_radius_m
 from screwbench.errors import ConfigError
 from screwbench.registry import Registry
 from screwbench.robots.arm_builder import mat_to_quat
@@ -325,7 +327,16 @@ def add_plane(body: mujoco.MjsBody, cfg: CellConfig, part: mujoco.MjsDefault) ->
 
 
 class Fixture(ABC):
-    """What the peg meets (module docstring). A fixture does not know the peg's shape."""
+    """What the peg meets (module docstring). A fixture does not know the peg's shape.
+
+    Attributes:
+        name: its registry name (`cell.fixture`).
+        clearance_fit: whether the peg goes into it with clearance (a rigid bore: what the
+            reciprocation planner, Eq. 28-32, plans for).
+    """
+
+    name: ClassVar[str]
+    clearance_fit: ClassVar[bool] = False
 
     @abstractmethod
     def validate(self, cfg: CellConfig, prefix: str) -> None:
@@ -350,6 +361,11 @@ class Fixture(ABC):
         """Set, on the compiled model, the impedance of the pairs this fixture compiled with a
         marker of its own in `pair_solimp` (after `cell.pairs.set_contact_impedance`)."""
 
+    def radius_along_m(self, cfg: CellConfig) -> float:
+        """The relative radius of the peg's contact with this fixture along the peg's
+        circumference (Hertz's R'' or R'): on a plane or on patches, the peg's own radius."""
+        return 0.5 * cfg.peg_diameter_m
+
 
 def mouth_tilt_limit_rad(cfg: CellConfig) -> float:
     """The largest tilt between peg and hole axes at which the peg's tip still enters the
@@ -363,6 +379,13 @@ def mouth_tilt_limit_rad(cfg: CellConfig) -> float:
 
 class RigidBore(Fixture):
     """A clearance-fit hole: wall and chamfer boxes, top plate and floor (Table 5)."""
+
+    name = "rigid_bore"
+    clearance_fit = True
+
+    def radius_along_m(self, cfg: CellConfig) -> float:
+        """The conformal radius of the peg in the bore (`cell.hertz.conformal_radius_m`)."""
+        return conformal_radius_m(0.5 * cfg.peg_diameter_m, 0.5 * cfg.hole_diameter_m)
 
     def validate(self, cfg: CellConfig, prefix: str) -> None:
         if not cfg.hole_diameter_m > cfg.peg_diameter_m:
@@ -386,6 +409,8 @@ class RigidBore(Fixture):
 
 class ElasticBoreFixture(Fixture):
     """An interference fit: rings of spring-backed patches on the bore (Tables 3-4)."""
+
+    name = "elastic_bore"
 
     def validate(self, cfg: CellConfig, prefix: str) -> None:
         if cfg.elastic is None:
@@ -412,6 +437,8 @@ class ElasticBoreFixture(Fixture):
 class TiltedPlane(Fixture):
     """The point-contact bench's plane at beta0 to the peg axis (Tables 1-2)."""
 
+    name = "plane"
+
     def validate(self, cfg: CellConfig, prefix: str) -> None:
         if not 0 <= cfg.plane_tilt_rad < math.radians(10):
             raise ConfigError(f"{prefix}.plane_tilt_rad", "must lie in [0, 10) deg")
@@ -421,6 +448,6 @@ class TiltedPlane(Fixture):
 
 
 FIXTURES: Registry[Fixture] = Registry("fixture", "cell.fixture")
-FIXTURES.add("rigid_bore", RigidBore())
-FIXTURES.add("elastic_bore", ElasticBoreFixture())
-FIXTURES.add("plane", TiltedPlane())
+FIXTURES.add(RigidBore())
+FIXTURES.add(ElasticBoreFixture())
+FIXTURES.add(TiltedPlane())

@@ -14,7 +14,6 @@ from screwbench.cell.config import CellConfig
 from screwbench.cell.contact import pair_friction
 from screwbench.cell.fixtures import FIXTURES
 from screwbench.cell.frames import error_transform, pose
-from screwbench.cell.hertz import conformal_radius_m
 from screwbench.cell.peg import PegGeoms
 from screwbench.cell.stages import (
     PARKING_GEOM,
@@ -104,11 +103,7 @@ def contact_radii_m(cfg: CellConfig) -> tuple[float, float]:
     peg in the bore (on a plane: the peg's radius)."""
     r_peg = 0.5 * cfg.peg_diameter_m
     across = cfg.peg_edge_round_m if cfg.peg_chamfer_m is not None else r_peg
-    along = (
-        conformal_radius_m(r_peg, 0.5 * cfg.hole_diameter_m)
-        if cfg.fixture == "rigid_bore"
-        else r_peg
-    )
+    along = FIXTURES.get(cfg.fixture).radius_along_m(cfg)
     across = across if across > 0 else 1e-5  # a sharp edge: a 10 um round of wear
     return min(across, along), max(across, along)
 

@@ -1,22 +1,27 @@
-"""The controller's parameters, the scenario section `controller`: Eq. 41's admittance, the
-control strategy and its parameters, and the reciprocation planner's factors (Eq. 28-32)."""
+"""The controller's parameters, the scenario section `controller`: Eq. 41's admittance and the
+control strategy's name (`ControllerConfig`), with each registered strategy's own keys
+(`StrategySection`, beside its strategy: the screw's and its planner's in `control.screw`).
+
+A strategy's keys are written flat in `controller:` (`controller.r_over_h`), as they always
+were; `ControllerConfig.sections` carries one section of each registered strategy (a key two
+strategies declare alike, r/h, is given to both), so adding a strategy adds its keys to the
+file without this module knowing them.
+"""
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
-from typing import Literal
+from typing import Any, TypeVar
 
 import numpy as np
 
 from screwbench.control.admittance import AdmittanceGains
-from screwbench.units import check_bounds, param
+from screwbench.units import check_bounds, derived, param
 
 Vec6 = tuple[float, float, float, float, float, float]
-# What the keys allow: r/h up to 100 (Eq. 9 then leaves 1 % of the axial friction; the twist's
-# rate and stroke must also fit the arm's last joint, which the experiments check before they
-# run), speeds up to 50 mm/s (the admittance loop is refused far below that: its gain grows with
+# What the keys allow: speeds up to 50 mm/s (the admittance loop is refused far below that: its gain grows with
 # v_a, docs/controller.md).
-MAX_R_OVER_H = 100.0
 MAX_SPEED_MM_S = 50.0
 # K_e and B_e per admittance step up to 10 mm/N (deg/(N m)): 1000 times the paper's, the tool
 # then yields centimetres to a newton; B_e >= 0 (a negative damping feeds energy in). F_ref up to
@@ -30,8 +35,36 @@ _PER_STEP_S = ("mm s/N",) * 3 + ("deg s/(N m)",) * 3
 
 
 @dataclass(frozen=True, kw_only=True)
+class StrategySection:
+    """The base of a strategy's own keys (a frozen, keyword-only dataclass beside its strategy,
+    `Strategy.section`), written flat in the file's `controller:` section."""
+
+    def validate(self, prefix: str = "controller") -> None:
+        """Raise `ConfigError` naming the first out-of-bounds key."""
+        check_bounds(self, prefix)
+
+
+S = TypeVar("S", bound=StrategySection)
+
+
+def strategy_sections() -> tuple[type[StrategySection], ...]:
+    """The section class of every registered strategy, once each, in registration order."""
+    from screwbench.control.strategies import STRATEGIES  # (the registry imports this module)
+
+    found: list[type[StrategySection]] = []
+    for strategy in STRATEGIES.entries():
+        if strategy.section is not None and strategy.section not in found:
+            found.append(strategy.section)
+    return tuple(found)
+
+
+def _default_sections() -> tuple[StrategySection, ...]:
+    return tuple(cls() for cls in strategy_sections())
+
+
+@dataclass(frozen=True, kw_only=True)
 class ControllerConfig:
-    """Eq. 41 admittance and the control strategy's motion term (e.g. Eq. 42).
+    """Eq. 41 admittance and the control strategy (e.g. Eq. 42's screw).
 
     `stiffness` is K_e = (k_x, k_y, k_z, k_thx, k_thy, k_thz), written in mm/N (translations)
     and deg/(N m) (rotations) per admittance step: the time T_s the tool takes to insert
@@ -40,22 +73,13 @@ class ControllerConfig:
     period / T_s of it (docs/controller.md); `damping` is B_e in the same units times s;
     `reference_wrench` is F_ref (N, N m), tool frame.
 
-    `strategy` is a name of `screwbench.control.STRATEGIES`; each strategy says which of the
-    keys below are its parameters (the screw: `r_over_h`, `motion_step_mm`, `screw_increment`).
-    `screw: auto` lets the reciprocation planner (Eq. 28-32, `screwbench.planner`) choose the
-    screw's r/h and motion step from `resonance_hz` (f_r) and the factors `k_m`, `k_i`, `k_f`;
-    explicit screw parameters that violate Eq. 28-32 load with a warning. `screw_increment` is
-    the dz that Eq. 42 turns by: the "programmed" increment of the same step, v_a T (the SPEC's
-    reading: the paper revises the dthz of the Delta P whose dz Eq. 41 commands, so a held-up
-    peg keeps turning, the arm supplying M_z), or the "actual" insertion of the last period
-    (turns only as far as the peg goes in; position control, K_e = 0, always turns by the
-    programmed increment).
+    `strategy` is a name of `screwbench.control.STRATEGIES`. `sections` are the strategies'
+    own keys (module docstring; the screw's: `control.screw.ScrewSection`), read as attributes
+    of the controller (`controller.r_over_h`) or typed (`controller.section(ScrewSection)`).
     """
 
     strategy: str = "linear"
-    r_over_h: float = param(1.0, ge=0, le=MAX_R_OVER_H)
     insertion_speed_m_s: float = param(1.0, "mm/s", gt=0, le=MAX_SPEED_MM_S)
-    motion_step_m: float = param(1.0, "mm", gt=0, le=30)
     stiffness: Vec6 = param(
         (0.006, 0.006, 0.01, 0.003, 0.003, 0.003), _PER_STEP, ge=0, le=MAX_COMPLIANCE
     )
@@ -69,17 +93,50 @@ class ControllerConfig:
     control_period_s: float = param(12.0, "ms", gt=0, le=1000)
     admittance_step_m: float = param(0.5, "mm", gt=0, le=100)
     admittance_step_s: float | None = param(None, "ms", gt=0, le=1e5)
-    screw: Literal["manual", "auto"] = "manual"
-    screw_increment: Literal["programmed", "actual"] = "programmed"
-    resonance_hz: float = param(20.0, "Hz", gt=0, le=1000)
-    k_m: float = param(0.3, gt=0, lt=1)
-    k_i: float = param(0.3, gt=0, lt=1)
-    k_f: float = param(0.7, gt=0, lt=1)
+    sections: tuple[StrategySection, ...] = derived(factory=_default_sections)
+
+    # The file's `controller:` keys are this class's and its sections' (`scenario.conversion`).
+    @classmethod
+    def flat_members(cls) -> tuple[type[StrategySection], ...]:
+        return strategy_sections()
+
+    def __getattr__(self, name: str) -> Any:
+        """A strategy's key (`controller.r_over_h`), from the first section that declares it."""
+        if not name.startswith("_"):
+            for section in self.__dict__.get("sections", ()):
+                if name in section.__dataclass_fields__:
+                    return getattr(section, name)
+        raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
+
+    def section(self, cls: type[S]) -> S:
+        """The section of class `cls` (a registered strategy's)."""
+        for section in self.sections:
+            if isinstance(section, cls):
+                return section
+        raise LookupError(f"no {cls.__name__} in the controller")  # a bug: not registered
+
+    def replace(self, **changes: Any) -> ControllerConfig:
+        """`dataclasses.replace` that also takes the sections' fields (every section that
+        declares a field gets its new value)."""
+        own = {f.name for f in dataclasses.fields(self)}
+        mine = {k: v for k, v in changes.items() if k in own}
+        rest = {k: v for k, v in changes.items() if k not in own}
+        sections = []
+        for section in self.sections:
+            names = {f.name for f in dataclasses.fields(section)}
+            given = {k: v for k, v in rest.items() if k in names}
+            sections.append(dataclasses.replace(section, **given) if given else section)
+        unknown = set(rest) - {f.name for s in self.sections for f in dataclasses.fields(s)}
+        if unknown:
+            raise TypeError(f"unknown controller fields {sorted(unknown)}")  # a bug
+        return dataclasses.replace(self, **mine, sections=tuple(sections))
 
     def validate(self, prefix: str = "controller") -> None:
         """Raise `ConfigError` naming the first out-of-bounds key (the strategy's own checks:
         `control.strategies.validate_controller`)."""
         check_bounds(self, prefix)
+        for section in self.sections:
+            section.validate(prefix)
 
     @property
     def admittance_time_s(self) -> float:

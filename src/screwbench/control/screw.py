@@ -9,10 +9,38 @@ Table 3 (w = v_a / h; e.g. 16.98 deg/s, 3.82 deg -> 1.11 Hz).
 
 from __future__ import annotations
 
-from screwbench.control.config import ControllerConfig
+from dataclasses import dataclass
+from typing import Literal
+
+from screwbench.control.config import ControllerConfig, StrategySection
 from screwbench.control.motion_term import MotionTerm
-from screwbench.control.strategy import Strategy
+from screwbench.control.strategy import Strategy, r_over_h_param
 from screwbench.errors import ConfigError
+from screwbench.units import param
+
+
+@dataclass(frozen=True, kw_only=True)
+class ScrewSection(StrategySection):
+    """The screw's keys (flat in `controller:`): Eq. 42's r/h and motion step, the increment it
+    turns by, and the reciprocation planner's (Eq. 28-32, `screwbench.planner`).
+
+    `screw: auto` lets the planner choose the screw's r/h and motion step from `resonance_hz`
+    (f_r) and the factors `k_m`, `k_i`, `k_f`; explicit screw parameters that violate Eq. 28-32
+    load with a warning. `screw_increment` is the dz that Eq. 42 turns by: the "programmed"
+    increment of the same step, v_a T (the SPEC's reading: the paper revises the dthz of the
+    Delta P whose dz Eq. 41 commands, so a held-up peg keeps turning, the arm supplying M_z),
+    or the "actual" insertion of the last period (turns only as far as the peg goes in;
+    position control, K_e = 0, always turns by the programmed increment).
+    """
+
+    r_over_h: float = r_over_h_param()
+    motion_step_m: float = param(1.0, "mm", gt=0, le=30)
+    screw: Literal["manual", "auto"] = "manual"
+    screw_increment: Literal["programmed", "actual"] = "programmed"
+    resonance_hz: float = param(20.0, "Hz", gt=0, le=1000)
+    k_m: float = param(0.3, gt=0, lt=1)
+    k_i: float = param(0.3, gt=0, lt=1)
+    k_f: float = param(0.7, gt=0, lt=1)
 
 
 class ScrewTerm(MotionTerm):
@@ -65,20 +93,23 @@ class Screw(Strategy):
 
     name = "screw"
     parameters = ("r_over_h", "motion_step_mm", "screw_increment")
+    section = ScrewSection
 
     def validate(self, controller: ControllerConfig) -> None:
-        if controller.r_over_h == 0:
+        if controller.section(ScrewSection).r_over_h == 0:
             raise ConfigError("controller.r_over_h", "a screw strategy needs r_over_h > 0")
 
     def twist_r_over_h(self, controller: ControllerConfig) -> float:
-        return float(controller.r_over_h)
+        return float(controller.section(ScrewSection).r_over_h)
 
     def turn_range_rad(
         self, controller: ControllerConfig, radius_m: float, travel_m: float
     ) -> tuple[float, float]:
         """+-theta_screw = motion step / (2 h): the stroke swings about the entry angle."""
-        theta = 0.5 * min(controller.motion_step_m, travel_m) * controller.r_over_h / radius_m
+        own = controller.section(ScrewSection)
+        theta = 0.5 * min(own.motion_step_m, travel_m) * own.r_over_h / radius_m
         return -theta, theta
 
     def motion_term(self, controller: ControllerConfig, radius_m: float) -> MotionTerm | None:
-        return ScrewTerm(controller.r_over_h, radius_m, controller.motion_step_m)
+        own = controller.section(ScrewSection)
+        return ScrewTerm(own.r_over_h, radius_m, own.motion_step_m)

@@ -10,10 +10,19 @@ is the comparison that shows what the reversals cost.
 
 from __future__ import annotations
 
-from screwbench.control.config import ControllerConfig
+from dataclasses import dataclass
+
+from screwbench.control.config import ControllerConfig, StrategySection
 from screwbench.control.motion_term import MotionTerm
-from screwbench.control.strategy import Strategy
+from screwbench.control.strategy import Strategy, r_over_h_param
 from screwbench.errors import ConfigError
+
+
+@dataclass(frozen=True, kw_only=True)
+class SpinSection(StrategySection):
+    """The spin's key (flat in `controller:`): the twist's r/h (the screw's key of that name)."""
+
+    r_over_h: float = r_over_h_param()
 
 
 class SpinTerm(MotionTerm):
@@ -41,19 +50,20 @@ class Spin(Strategy):
 
     name = "spin"
     parameters = ("r_over_h",)
+    section = SpinSection
 
     def validate(self, controller: ControllerConfig) -> None:
-        if controller.r_over_h == 0:
+        if controller.section(SpinSection).r_over_h == 0:
             raise ConfigError("controller.r_over_h", "a spin needs r_over_h > 0")
 
     def twist_r_over_h(self, controller: ControllerConfig) -> float:
-        return float(controller.r_over_h)
+        return float(controller.section(SpinSection).r_over_h)
 
     def turn_range_rad(
         self, controller: ControllerConfig, radius_m: float, travel_m: float
     ) -> tuple[float, float]:
         """0 to travel / h: the turn accumulates, in the positive sense."""
-        return 0.0, travel_m * controller.r_over_h / radius_m
+        return 0.0, travel_m * controller.section(SpinSection).r_over_h / radius_m
 
     def motion_term(self, controller: ControllerConfig, radius_m: float) -> MotionTerm | None:
-        return SpinTerm(controller.r_over_h, radius_m)
+        return SpinTerm(controller.section(SpinSection).r_over_h, radius_m)

@@ -20,9 +20,9 @@ from screwbench.control.strategy import REFERENCE, Linear, Strategy
 from screwbench.registry import Registry
 
 STRATEGIES: Registry[Strategy] = Registry("strategy", "controller.strategy")
-STRATEGIES.add("linear", Linear())
-STRATEGIES.add("screw", Screw())
-STRATEGIES.add("spin", Spin())
+STRATEGIES.add(Linear())
+STRATEGIES.add(Screw())
+STRATEGIES.add(Spin())
 
 StrategyKey = tuple[Any, ...]  # (name, value of each of its parameters)
 
@@ -60,7 +60,7 @@ def key_label(key: StrategyKey) -> str:
 
 def is_reference(key: StrategyKey) -> bool:
     """Whether a strategy key is the reference every ratio divides by (linear insertion)."""
-    return key[0] == REFERENCE
+    return bool(key[0] == REFERENCE)
 
 
 def strategy_for(r_over_h: float, twisting: str = "screw") -> str:

@@ -6,8 +6,9 @@ Delta theta_z (`MotionTerm`, or None for Eq. 41's own, from M_z), and the r/h of
 drives (Eq. 9's k; 0 for none). `Linear` is the Eq. 41 loop alone and the reference every
 ratio R'_Fz divides by (`REFERENCE`): the one place that says what "linear" means.
 
-To add a strategy: a module with a `Strategy` subclass and one line in
-`screwbench.control.strategies`.
+A strategy's own keys are its `section` (a `StrategySection` dataclass beside the class; the
+file writes them flat in `controller:`). To add a strategy: a module with a `Strategy`
+subclass (its `name`, its section) and one line in `screwbench.control.strategies`.
 """
 
 from __future__ import annotations
@@ -16,10 +17,20 @@ from abc import ABC, abstractmethod
 from collections.abc import Mapping
 from typing import Any, ClassVar
 
-from screwbench.control.config import ControllerConfig
+from screwbench.control.config import ControllerConfig, StrategySection
 from screwbench.control.motion_term import MotionTerm
+from screwbench.units import param
 
 REFERENCE = "linear"  # the strategy every R'_Fz divides by
+# r/h up to 100 (Eq. 9 then leaves 1 % of the axial friction; the twist's rate and stroke must
+# also fit the arm's last joint, which the experiments check before they run).
+MAX_R_OVER_H = 100.0
+
+
+def r_over_h_param() -> Any:
+    """The `r_over_h` key (k = r / h of Eq. 9) as every twisting strategy declares it: one
+    file key, read by each section that has it."""
+    return param(1.0, ge=0, le=MAX_R_OVER_H)
 
 
 class Strategy(ABC):
@@ -29,10 +40,12 @@ class Strategy(ABC):
         name: its registry name (`controller.strategy`).
         parameters: the `controller` file keys that define a run of it (with the strategy,
             the identity of its rows in comparisons).
+        section: the class of its own keys (None: it has none).
     """
 
     name: ClassVar[str]
     parameters: ClassVar[tuple[str, ...]] = ()
+    section: ClassVar[type[StrategySection] | None] = None
 
     def validate(self, controller: ControllerConfig) -> None:
         """Raise `ConfigError` if the strategy cannot run with these parameters."""

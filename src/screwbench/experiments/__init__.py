@@ -23,9 +23,9 @@ from screwbench.scenario.model import Scenario
 from screwbench.sim.result import RunResult
 
 EXPERIMENTS: Registry[Experiment] = Registry("experiment", "experiment")
-EXPERIMENTS.add("clearance", Clearance())
-EXPERIMENTS.add("interference", Interference())
-EXPERIMENTS.add("point_contact", PointContact())
+EXPERIMENTS.add(Clearance())
+EXPERIMENTS.add(Interference())
+EXPERIMENTS.add(PointContact())
 
 
 def experiment_of(scenario: Scenario) -> Experiment:

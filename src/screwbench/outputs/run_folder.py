@@ -82,7 +82,7 @@ class RerunWriter(Writer):
 
 WRITERS: Registry[Writer] = Registry("output writer", "writers")
 for _writer in (SummaryWriter(), TimeseriesWriter(), FiguresWriter(), RerunWriter()):
-    WRITERS.add(_writer.name, _writer)
+    WRITERS.add(_writer)
 
 
 def writers_without(left_out: Sequence[str] = (), param: str | None = None) -> tuple[str, ...]:

@@ -6,6 +6,10 @@ literals, tuples of fixed length, optional values, nested sections) and names th
 problem by its key path ("controller.stiffness[2]: must be a number, got 'a'"), with the
 closest key for an unknown one. `to_tree` writes a dataclass back as the file would: its file
 keys, values in the file's units.
+
+A dataclass whose `flat_members()` classmethod names section classes (the controller: the
+registered strategies' sections) takes their keys at its own level too; its field `sections`
+holds one of each, and a key that two members declare is given to both.
 """
 
 from __future__ import annotations
@@ -59,11 +63,18 @@ def from_tree(cls: type, tree: Any, path: str, **derived: Any) -> Any:
     """
     if not isinstance(tree, dict):
         raise ConfigError(path or "<root>", f"must be a mapping, got {type(tree).__name__}")
-    keys, hints = file_fields(cls), _hints(cls)
+    keys, hints = dict(file_fields(cls)), _hints(cls)
     flat = flat_sections(cls)
     owned = {key: field for field, section in flat for key in file_fields(section)}
+    members = _members(cls)
+    readers: dict[str, list[int]] = {}  # a member's key -> the members that declare it
+    for i, member in enumerate(members):
+        for key, f in file_fields(member).items():
+            keys.setdefault(key, f)
+            readers.setdefault(key, []).append(i)
     kwargs = dict(derived)
     parts: dict[str, dict[str, Any]] = {field.name: {} for field, _ in flat}
+    member_parts: list[dict[str, Any]] = [{} for _ in members]
     for key, value in tree.items():
         sub = f"{path}.{key}" if path else str(key)
         f = keys.get(key) if isinstance(key, str) else None
@@ -74,10 +85,24 @@ def from_tree(cls: type, tree: Any, path: str, **derived: Any) -> Any:
         if key in owned:  # a flat section's key: that section reads it
             parts[owned[key].name][key] = value
             continue
+        if key in readers:  # a member's key: each member that declares it reads it
+            for i in readers[key]:
+                member_parts[i][key] = value
+            continue
         kwargs[f.name] = to_si(_convert(hints[f.name], value, sub), unit_of(f))
     for field, section in flat:
         kwargs[field.name] = from_tree(section, parts[field.name], path)
+    if members:
+        kwargs["sections"] = tuple(
+            from_tree(m, part, path) for m, part in zip(members, member_parts, strict=True)
+        )
     return cls(**kwargs)
+
+
+def _members(cls: type) -> tuple[type, ...]:
+    """The section classes whose keys `cls` takes at its level (module docstring)."""
+    members = getattr(cls, "flat_members", None)
+    return tuple(members()) if members is not None else ()
 
 
 def _convert(tp: Any, value: Any, path: str) -> Any:
@@ -146,4 +171,8 @@ def to_tree(config: Any) -> dict[str, Any]:
             out[file_key(f)] = to_tree(value)
         else:
             out[file_key(f)] = to_file(value, unit_of(f))
+    if _members(type(config)):
+        for section in config.sections:  # a key two members declare: the first's value
+            for key, value in to_tree(section).items():
+                out.setdefault(key, value)
     return out

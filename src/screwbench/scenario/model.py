@@ -21,6 +21,7 @@ from typing import Any
 from screwbench.cell import CellConfig, SensorConfig
 from screwbench.cell import validate as validate_cell
 from screwbench.cell.error_control import ErrorControlConfig
+from screwbench.cell.fixtures import FIXTURES
 from screwbench.control import ControllerConfig, effective_r_over_h, validate_controller
 from screwbench.errors import ConfigError
 from screwbench.robots import ROBOTS
@@ -132,7 +133,7 @@ class Scenario:
     @property
     def is_clearance_fit(self) -> bool:
         """Whether the peg goes into a rigid bore with clearance (what Eq. 28-32 plan for)."""
-        return self.cell_config().fixture == "rigid_bore"
+        return FIXTURES.get(self.cell_config().fixture).clearance_fit
 
     def diameters_m(self) -> tuple[float, float]:
         """(hole, peg) diameters of the run: the file's, or those its seed draws in the zones of

@@ -33,8 +33,7 @@ def apply_plan(scenario: Scenario) -> Scenario:
         result = planner.plan(plan_inputs(scenario, r_over_h=None))
         if not result.feasible or result.r_over_h is None or result.motion_step_mm is None:
             raise ConfigError("controller.screw", "auto: no feasible stroke: " + result.violated[0])
-        c = dataclasses.replace(
-            c,
+        c = c.replace(
             strategy="screw",
             r_over_h=result.r_over_h,
             motion_step_m=result.motion_step_mm * 1e-3,
