@@ -20,8 +20,8 @@ from screwbench.control.admittance import AdmittanceGains
 from screwbench.units import check_bounds, derived, param
 
 Vec6 = tuple[float, float, float, float, float, float]
-# What the keys allow: speeds up to 50 mm/s (the admittance loop is refused far below that: its gain grows with
-# v_a, docs/controller.md).
+# What the keys allow: speeds up to 50 mm/s (the admittance loop is refused far below that: its
+# gain grows with v_a, docs/controller.md).
 MAX_SPEED_MM_S = 50.0
 # K_e and B_e per admittance step up to 10 mm/N (deg/(N m)): 1000 times the paper's, the tool
 # then yields centimetres to a newton; B_e >= 0 (a negative damping feeds energy in). F_ref up to
