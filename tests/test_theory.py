@@ -134,6 +134,41 @@ def test_eq35_eq37_match_integrating_the_pressure():
     assert mt / fa == pytest.approx(theory.wrench_pitch(radius, k))  # Eq. 39
 
 
+def test_nose_lead_in_matches_numerical_integration():
+    r_p, r_h = 15.15e-3, 15e-3
+    s = np.linspace(0.0, math.sqrt(r_p**2 - r_h**2), 200001)
+    numeric = np.trapezoid(np.sqrt(r_p**2 - s**2) - r_h, s)
+    assert theory.nose_interference_area(r_p, r_h) == pytest.approx(numeric, rel=1e-6)
+    assert theory.nose_interference_area(r_h, r_h) == 0.0  # no interference, no lead-in
+
+
+def test_straight_interference_area_is_delta0_l_plus_the_nose():
+    r_p, r_h, depth = 15.15e-3, 15e-3, 0.012
+    nose = theory.nose_interference_area(r_p, r_h)
+    assert theory.interference_area(r_p, r_h, depth) == pytest.approx(0.15e-3 * depth + nose)
+    assert theory.interference_area(r_p, r_h, -1.0) == pytest.approx(nose)  # above the bore
+
+
+@pytest.mark.parametrize("depth", [0.004, 0.016, 0.05])
+def test_taper_interference_area_matches_numerical_integration(depth):
+    r_tip, r_top, length, r_h = 14.5e-3, 17e-3, 0.040, 15e-3
+    slope = (r_top - r_tip) / length
+    u = np.linspace(0.0, min(depth, length), 400001)
+    numeric = np.trapezoid(np.clip(r_tip + slope * u - r_h, 0.0, None), u)
+    area = theory.interference_area(r_tip, r_h, depth, slope, length)
+    assert area == pytest.approx(numeric, rel=1e-6)
+
+
+def test_winkler_wrench_of_a_straight_peg_is_eq35_eq37_and_a_taper_adds_its_wedge():
+    mu, k, depth, delta0, r_h = 0.5, 2.0, 0.016, 0.15e-3, 15e-3
+    e38 = theory.effective_modulus_elastic_peg(4.43e6, 0.49)
+    fa, mt = theory.winkler_wrench(mu, k, e38, delta0 * depth, r_h)
+    assert (fa, mt) == pytest.approx(theory.interference_friction(mu, k, depth, delta0, r_h, e38))
+    wedge_fa, wedge_mt = theory.winkler_wrench(mu, k, e38, delta0 * depth, r_h, taper_slope=0.03)
+    radial = 2 * math.pi * e38 * delta0 * depth
+    assert wedge_fa - fa == pytest.approx(0.03 * radial) and wedge_mt == pytest.approx(mt)
+
+
 def test_shore_a_conversion():
     # Gent (1958) at 65 Shore A, worked by hand: 0.0981 * 551.52 / (0.137505 * 88.9) MPa
     assert theory.shore_a_to_youngs_modulus(65) == pytest.approx(4.426e6, rel=1e-3)

@@ -225,6 +225,65 @@ def interference_friction(
     return mu_axial(mu, r_over_h) * base, mu_tangential(mu, r_over_h) * base * radius_m
 
 
+def nose_interference_area(peg_radius_m: float, hole_radius_m: float) -> float:
+    """Integral of the interference over a hemispherical nose of radius r_p in a bore r_h (m^2).
+
+    delta(s) = sqrt(r_p^2 - s^2) - r_h for 0 <= s <= s_max = sqrt(r_p^2 - r_h^2), s measured
+    from the nose's equator towards its tip.
+    """
+    if peg_radius_m <= hole_radius_m:
+        return 0.0
+    s_max = math.sqrt(peg_radius_m**2 - hole_radius_m**2)
+    return 0.5 * peg_radius_m**2 * math.asin(s_max / peg_radius_m) - 0.5 * hole_radius_m * s_max
+
+
+def interference_area(
+    tip_radius_m: float,
+    hole_radius_m: float,
+    depth_m: float,
+    taper_slope: float | None = None,
+    taper_length_m: float = 0.0,
+) -> float:
+    """Integral of the interference delta(z) over a bore that starts at depth 0, for a peg whose
+    tool point is at `depth_m` (m^2): Eq. 35-37's delta0 l generalised to any profile.
+
+    A straight peg (`taper_slope` None) is a capsule: a cylinder of the tip radius above the tool
+    point and a hemispherical nose below (`nose_interference_area`). A taper runs from the tip
+    radius at the tool point with dr/du = `taper_slope` over `taper_length_m` above it:
+    delta(u) = r_tip + slope u - r_h, u the height above the tool point, up to the mouth.
+    """
+    r_tip, r_h = tip_radius_m, hole_radius_m
+    if taper_slope is None:
+        engaged = max(depth_m, 0.0)
+        return max(r_tip - r_h, 0.0) * engaged + nose_interference_area(r_tip, r_h)
+    u0 = max((r_h - r_tip) / taper_slope, 0.0)  # where the cone reaches the bore
+    u1 = min(max(depth_m, 0.0), taper_length_m)
+    if u1 <= u0:
+        return 0.0
+    return 0.5 * taper_slope * (u1 - u0) ** 2 + max(r_tip - r_h, 0.0) * (u1 - u0)
+
+
+def winkler_wrench(
+    mu: float,
+    r_over_h: float,
+    E_e38: float,
+    area_m2: float,
+    hole_radius_m: float,
+    taper_slope: float = 0.0,
+) -> tuple[float, float]:
+    """(f_a, M_t) of the Winkler form of Eq. 35-37 (N, N m): the radial load 2 pi E_e I (I the
+    interference integral, `interference_area`) with mu_a and mu_t of Eq. 9-10, M_t at the
+    hole radius r_h. On a taper of slope tan(alpha) the pressure also pushes back along the
+    axis: f_a gains tan(alpha) times the radial load, a wedge term no screw motion reduces. A
+    straight peg engaged over l (I = delta0 l) is `interference_friction`.
+    """
+    radial = 2.0 * math.pi * E_e38 * area_m2  # sum of N
+    return (
+        (mu_axial(mu, r_over_h) + taper_slope) * radial,
+        mu_tangential(mu, r_over_h) * radial * hole_radius_m,
+    )
+
+
 def shore_a_to_youngs_modulus(shore_a: float) -> float:
     """Young's modulus of a rubber from its Shore A hardness (Gent 1958), Pa.
 

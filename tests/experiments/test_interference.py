@@ -17,7 +17,6 @@ from screwbench.experiments.interference import (
     NORMAL_SCATTER_LIMIT,
     interference_area,
     measured_at,
-    nose_interference_area,
 )
 from screwbench.scenario import load_scenario
 
@@ -26,14 +25,7 @@ TAPER = SCENARIOS / "interference_taper.yaml"
 TABLE3 = [0.3, 0.6, 1.0, 2.0, 4.0]
 
 
-def test_nose_lead_in_matches_numerical_integration():
-    r_p, r_h = 15.15e-3, 15e-3
-    s = np.linspace(0.0, math.sqrt(r_p**2 - r_h**2), 200001)
-    numeric = np.trapezoid(np.sqrt(r_p**2 - s**2) - r_h, s)
-    assert nose_interference_area(r_p, r_h) == pytest.approx(numeric, rel=1e-6)
-
-
-def test_taper_interference_area_matches_numerical_integration():
+def test_the_taper_scenarios_interference_area_matches_numerical_integration():
     scenario = load_scenario(TAPER)
     depth = 0.016
     u = np.linspace(0.0, depth, 400001)

@@ -24,8 +24,9 @@ h_W = r_h^2 / h). What this module adds:
 - `theory`: the Winkler form of Eq. 35-37 for any peg profile, f_a = 2 pi mu_a E_e I and
   M_t = 2 pi mu_t E_e I r_h with I = integral of the interference delta(z) over the engaged
   length. A straight peg of interference delta0 engaged over l gives I = delta0 l: Eq. 35-36
-  exactly. The capsule's rounded nose adds a closed-form lead-in (`nose_interference_area`),
-  the taper a triangle and a wedge term (`theory_wrench`).
+  exactly. The capsule's rounded nose adds a closed-form lead-in, the taper a triangle and a
+  wedge term: the closed forms are `screwbench.theory` (`interference_area`,
+  `winkler_wrench`); `theory_wrench` applies them to a scenario.
 """
 
 from __future__ import annotations
@@ -185,54 +186,29 @@ def rubber_body_compliance(scenario: Scenario, samples: int = 4001) -> tuple[flo
     return float(axial), float(torsion)
 
 
-def nose_interference_area(peg_radius_m: float, hole_radius_m: float) -> float:
-    """Integral of the interference over a hemispherical nose of radius r_p in a bore r_h (m^2).
-
-    delta(s) = sqrt(r_p^2 - s^2) - r_h for 0 <= s <= s_max = sqrt(r_p^2 - r_h^2), s measured
-    from the nose's equator towards its tip.
-    """
-    if peg_radius_m <= hole_radius_m:
-        return 0.0
-    s_max = math.sqrt(peg_radius_m**2 - hole_radius_m**2)
-    return 0.5 * peg_radius_m**2 * math.asin(s_max / peg_radius_m) - 0.5 * hole_radius_m * s_max
-
-
 def interference_area(scenario: Scenario, depth_m: float) -> float:
-    """Integral of delta(z) over the bore for the peg's tool point at `depth_m` (m^2).
-
-    The bore starts at depth 0 (the first patch ring); straight pegs are capsules (cylinder
-    above the tool point, hemispherical nose below), tapers run from the tip diameter at the
-    tool point to the top diameter `taper_length_mm` above it.
-    """
+    """Integral of delta(z) over the bore for the peg's tool point at `depth_m` (m^2):
+    `theory.interference_area` of this scenario's peg (a capsule, or the section's taper)."""
     cell, fit = scenario.cell, section_of(scenario)
-    r_h = 0.5 * cell.hole_diameter_m
-    r_tip = 0.5 * cell.peg_diameter_m
+    r_h, r_tip = 0.5 * cell.hole_diameter_m, 0.5 * cell.peg_diameter_m
     if fit.taper_top_diameter_m is None:
-        engaged = max(depth_m, 0.0)
-        return max(r_tip - r_h, 0.0) * engaged + nose_interference_area(r_tip, r_h)
-    slope = taper_slope(scenario)
-    # delta(u) = r_tip + slope u - r_h, u = height above the tool point, up to the mouth.
-    u0 = max((r_h - r_tip) / slope, 0.0)  # where the cone reaches the bore
-    u1 = min(max(depth_m, 0.0), fit.taper_length_m)
-    if u1 <= u0:
-        return 0.0
-    return 0.5 * slope * (u1 - u0) ** 2 + max(r_tip - r_h, 0.0) * (u1 - u0)
+        return theory.interference_area(r_tip, r_h, depth_m)
+    return theory.interference_area(r_tip, r_h, depth_m, taper_slope(scenario), fit.taper_length_m)
 
 
 def theory_wrench(scenario: Scenario, depth_m: float) -> tuple[float, float]:
-    """(f_a, M_t) of the Winkler form of Eq. 35-37 at `depth_m` (N, N m).
-
-    On a taper of half-angle alpha the pressure also pushes back along the axis: f_a gains
-    tan(alpha) times the radial load, a wedge term that no screw motion reduces.
-    """
+    """(f_a, M_t) of the Winkler form of Eq. 35-37 at `depth_m` (N, N m):
+    `theory.winkler_wrench` with this scenario's rubber, friction and taper."""
     fit = section_of(scenario)
-    k = scenario.effective_r_over_h
     E_e = theory.effective_modulus_elastic_peg(fit.bore.modulus_pa, fit.bore.poisson_ratio)
-    radial = 2.0 * math.pi * E_e * interference_area(scenario, depth_m)  # sum of N
-    mu = sliding_friction(scenario)
-    r_h = 0.5 * scenario.cell.hole_diameter_m
-    wedge = taper_slope(scenario)
-    return (theory.mu_axial(mu, k) + wedge) * radial, theory.mu_tangential(mu, k) * radial * r_h
+    return theory.winkler_wrench(
+        sliding_friction(scenario),
+        scenario.effective_r_over_h,
+        E_e,
+        interference_area(scenario, depth_m),
+        0.5 * scenario.cell.hole_diameter_m,
+        taper_slope(scenario),
+    )
 
 
 def screw_radius_m(scenario: Scenario) -> float:
@@ -398,7 +374,7 @@ class Interference(Experiment):
         return warnings, invalid
 
     def figures(self, result: RunResult, folder: Path) -> list[str]:
-        return Clearance().figures(result, folder)  # F_z against depth, as for a clearance fit
+        return _clearance().figures(result, folder)  # F_z against depth, as for a clearance fit
 
     def result_line(self, scenario: Scenario, summary: dict[str, Any]) -> str:
         def num(key: str, fmt: str) -> str:
@@ -420,5 +396,15 @@ class Interference(Experiment):
             "rh_peaks_pct": 100 * peaks_mm / theory_mm if theory_mm and peaks_mm else None,
         }
 
-    def comparison_figures(self, runs, folder: Path) -> list[str]:
-        return Clearance().comparison_figures(runs, folder)
+    def comparison_figures(
+        self, runs: list[tuple[Path, dict[str, Any]]], folder: Path
+    ) -> list[str]:
+        return _clearance().comparison_figures(runs, folder)
+
+
+def _clearance() -> Experiment:
+    """The registered clearance experiment, whose figures an interference run shares (the same
+    insertion loop): looked up, not built (the registry imports this module, hence here)."""
+    from screwbench.experiments import EXPERIMENTS
+
+    return EXPERIMENTS.get(Clearance.name)
