@@ -419,3 +419,46 @@ def test_other_yaml_errors_give_the_parser_s_problem(tmp_path):
         load_scenario(SCENARIOS / "table5.yaml", ["cell.friction=[1"])
     assert err.value.param == "cell.friction"
     assert err.value.problem == "value '[1' is not valid YAML: did not find expected ',' or ']'"
+
+
+# --- what an experiment presets in the cell: shown, and refused where the user set it -------
+
+
+def test_an_experiments_cell_presets_are_the_resolved_cell_and_the_cell_that_runs():
+    scenario = load_scenario(SCENARIOS / "interference_straight.yaml")
+    cell, built = scenario.to_dict()["cell"], scenario.cell_config()
+    assert scenario.section is not None
+    for key, value in scenario.section.cell_presets().items():
+        assert cell[key] == value, key  # the resolved scenario says what runs
+    assert built.peg_chamfer_m is None and built.friction_anisotropy == 1.0
+    assert built.peg_density_kg_m3 == pytest.approx(scenario.section.density_kg_m3)
+
+
+@pytest.mark.parametrize(
+    ("file", "key", "value"),
+    [
+        ("interference_straight.yaml", "cell.friction_anisotropy", "0.9"),
+        ("interference_taper.yaml", "cell.peg_density_kg_m3", "2700"),
+        ("point_contact.yaml", "cell.peg_chamfer_mm", "0.5"),
+    ],
+)
+def test_a_cell_key_the_experiment_presets_is_refused_naming_it(file, key, value, tmp_path):
+    with pytest.raises(ConfigError, match=rf"{key}: is set by experiment '\w+'") as err:
+        load_scenario(SCENARIOS / file, [f"{key}={value}"])
+    assert err.value.param == key
+    result = run_cli("run", str(SCENARIOS / file), "--set", f"{key}={value}", cwd=tmp_path)
+    assert result.returncode == 2 and key in result.stderr
+
+
+def test_a_resolved_scenario_restating_a_preset_reloads(tmp_path):
+    scenario = load_scenario(SCENARIOS / "interference_taper.yaml")
+    assert scenario_from_dict(scenario.to_dict()) == scenario
+
+
+def test_a_scenario_changed_in_code_away_from_a_preset_is_refused():
+    scenario = load_scenario(SCENARIOS / "point_contact.yaml")
+    chamfered = dataclasses.replace(
+        scenario, cell=dataclasses.replace(scenario.cell, peg_chamfer_m=0.5e-3)
+    )
+    with pytest.raises(ConfigError, match="cell.peg_chamfer_mm: experiment 'point_contact'"):
+        chamfered.validate()

@@ -41,6 +41,7 @@ import numpy as np
 
 from screwbench import theory
 from screwbench.cell import CellConfig, ElasticBore
+from screwbench.cell.fixtures import ElasticBoreFixture
 from screwbench.cell.tool import tool_spring
 from screwbench.errors import ConfigError
 from screwbench.experiments import insertion_setup
@@ -98,10 +99,21 @@ class InterferenceSection(ExperimentSection):
                 "must exceed cell.peg_diameter_mm (the tip), over a taper_length_mm inside the peg",
             )
 
+    def cell_presets(self) -> dict[str, Any]:
+        """The rubber peg: round-nosed (Eq. 35-37's lead-in is the round nose's; a taper, with
+        `taper_top_diameter_mm`), isotropic (a moulded peg has no turning lay), of the
+        section's density."""
+        return {
+            "peg_chamfer_mm": None,
+            "friction_anisotropy": 1.0,
+            "peg_density_kg_m3": self.density_kg_m3,
+        }
+
     def apply_to_cell(self, cell: CellConfig, scenario: Scenario) -> CellConfig:
-        """The interference fit's cell: the elastic bore, the rubber peg (round-nosed or
-        tapered, isotropic: a moulded peg has no turning lay), its body's axial and torsional
-        compliance in series with the grasp's (`rubber_body_compliance`)."""
+        """The interference fit's cell: the elastic bore, the rubber peg (`cell_presets`; its
+        taper), its body's axial and torsional compliance in series with the grasp's
+        (`rubber_body_compliance`), and the rubber's friction at the run's sliding speed
+        (`sliding_friction`: `cell.friction` itself with the default Coulomb law)."""
         taper = None
         if self.taper_top_diameter_m is not None:
             taper = (self.taper_top_diameter_m, self.taper_length_m)
@@ -111,12 +123,9 @@ class InterferenceSection(ExperimentSection):
         return dataclasses.replace(
             cell,
             tool=dataclasses.replace(cell.tool, grip_stiffness=grip),
-            fixture="elastic_bore",
-            peg_chamfer_m=None,  # Eq. 35-37's lead-in is the round nose's
-            friction_anisotropy=1.0,
+            fixture=ElasticBoreFixture.name,
             elastic=self.bore,
             peg_taper=taper,
-            peg_density_kg_m3=self.density_kg_m3,
             friction=sliding_friction(scenario),
             # the step's error control trips at the rigid bore's converged Hertz contact (2 um);
             # the rubber's patches sink by design (their own contact, `cell.elastic`)

@@ -82,6 +82,9 @@ class PointContactSection(ExperimentSection):
     discard_fraction: float = param(0.3, ge=0, lt=0.9)
     contact_depth_m: float = param(5.0, "mm", ge=-100, le=100)
 
+    def cell_presets(self) -> dict[str, Any]:
+        return {"peg_chamfer_mm": None}  # the bench slides the round peg's edge (Fig. 12)
+
     def apply_to_cell(self, cell: CellConfig, scenario: Scenario) -> CellConfig:
         """What the bench changes in the cell: a tilted plane instead of the hole."""
         return dataclasses.replace(

@@ -27,7 +27,7 @@ from screwbench.errors import (
 )
 from screwbench.scenario.calibrated import apply_calibrated, parse_key, set_key
 from screwbench.scenario.conversion import from_tree, shown, to_tree
-from screwbench.scenario.model import Scenario
+from screwbench.scenario.model import Scenario, cell_with_presets
 from screwbench.scenario.planning import apply_plan
 from screwbench.scenario.yaml_io import DuplicateKeyError, load_yaml, yaml_problem
 
@@ -94,7 +94,7 @@ def scenario_from_dict(tree: dict[str, Any]) -> Scenario:
     section = None
     if section_cls is not None:
         section = from_tree(section_cls, {} if raw_section is None else raw_section, name)
-    scenario = from_tree(Scenario, tree, "", section=section)
+    scenario = from_tree(Scenario, cell_with_presets(tree, section, name), "", section=section)
     scenario.validate()
     scenario = apply_plan(scenario)
     replaced = [

@@ -44,10 +44,41 @@ class ExperimentSection(ABC):  # noqa: B024 (a base type with defaults, nothing 
         needs of the rest of the scenario)."""
         check_bounds(self, prefix)
 
+    def cell_presets(self) -> dict[str, Any]:
+        """The `cell` keys this experiment sets (file keys, file units): they are the resolved
+        scenario's `cell` values, and a scenario that sets one itself is refused
+        (`cell_with_presets`)."""
+        return {}
+
     def apply_to_cell(self, cell: CellConfig, scenario: Scenario) -> CellConfig:
-        """The cell as this experiment builds it (its fixture and what it changes), for
-        `scenario` (whose other sections it may read: the run's depth, the controller)."""
+        """The cell as this experiment builds it (its fixture and what it derives from the
+        cell's keys: never a key of `cell`, which `cell_presets` sets visibly), for `scenario`
+        (whose other sections it may read: the run's depth, the controller)."""
         return cell
+
+
+def cell_with_presets(
+    tree: dict[str, Any], section: ExperimentSection | None, experiment: str
+) -> dict[str, Any]:
+    """A scenario's file tree with the `cell` keys its experiment presets
+    (`ExperimentSection.cell_presets`) put in its `cell` section.
+
+    Raises:
+        ConfigError: the tree's `cell` sets a preset key to another value (the key named; the
+            same value, as a resolved scenario restates it, is accepted).
+    """
+    presets = {} if section is None else section.cell_presets()
+    cell = tree.get("cell") or {}
+    if not presets or not isinstance(cell, dict):
+        return tree  # (a `cell` that is no mapping is refused by the conversion)
+    for key, value in presets.items():
+        if key in cell and cell[key] != value:
+            raise ConfigError(
+                f"cell.{key}",
+                f"is set by experiment {experiment!r} (to {shown(value)}), got "
+                f"{shown(cell[key])}: remove it from the scenario",
+            )
+    return {**tree, "cell": {**cell, **presets}}
 
 
 NAME = re.compile(r"[A-Za-z0-9_-][A-Za-z0-9_.-]{0,99}")  # a scenario's name: a folder name
@@ -91,11 +122,25 @@ class Scenario:
         self.run.validate()
         self.misalignment.validate()  # (before the draws `cell_config` makes)
         self.sensor.validate()
+        if self.section is not None:  # (before the cell: its presets are in the cell)
+            self.section.validate(self, self.experiment)
         check_bounds(self.cell, "cell")
         if self.section is not None:
-            self.section.validate(self, self.experiment)
+            self._validate_presets(self.section)
         self._validate_timing()
         validate_cell(self.cell_config())
+
+    def _validate_presets(self, section: ExperimentSection) -> None:
+        """The cell holds what the experiment presets (a scenario built in code, or changed with
+        `dataclasses.replace`, may not hold what a loaded one does)."""
+        cell = to_tree(self.cell)
+        for key, value in section.cell_presets().items():
+            if cell[key] != value:
+                raise ConfigError(
+                    f"cell.{key}",
+                    f"experiment {self.experiment!r} runs with {shown(value)}, got "
+                    f"{shown(cell[key])} (`ExperimentSection.cell_presets`)",
+                )
 
     def _validate_timing(self) -> None:
         c, r = self.controller, self.run
