@@ -17,13 +17,17 @@ from conftest import SCENARIOS, SHORT, SWEEP_FILES
 from screwbench.cell import FIXTURES, build_cell
 from screwbench.cell.fixtures import Fixture
 from screwbench.control import STRATEGIES, Strategy, effective_r_over_h
+from screwbench.control.config import StrategySection
+from screwbench.control.motion_term import MotionTerm
 from screwbench.errors import UnknownNameError
 from screwbench.experiments import EXPERIMENTS, Experiment, run_scenario
 from screwbench.outputs.run_folder import WRITERS, Writer, write_run
 from screwbench.registry import Registry
 from screwbench.robots import ROBOTS, RobotProfile
 from screwbench.scenario import Scenario, load_scenario, scenario_from_dict
+from screwbench.scenario.conversion import to_tree
 from screwbench.scenario.model import ExperimentSection
+from screwbench.units import file_fields
 
 SHIPPED = sorted(p for p in SCENARIOS.glob("*.yaml") if p.name not in SWEEP_FILES)
 CONTRACTS: dict[str, type] = {
@@ -60,6 +64,12 @@ def test_every_entry_keeps_its_familys_contract(registry):
     assert len(registry) > 0
     for name in registry:
         assert isinstance(registry.get(name), CONTRACTS[registry.kind]), name
+
+
+@pytest.mark.parametrize("registry", REGISTRIES, ids=lambda r: r.kind)
+def test_every_entry_is_registered_under_the_name_it_carries(registry):
+    for name in registry:  # (spelled once, in the class: `Registry.add` reads it)
+        assert registry.get(name).name == name
 
 
 @pytest.mark.parametrize("registry", REGISTRIES, ids=lambda r: r.kind)
@@ -107,13 +117,41 @@ def test_every_experiment_has_a_shipped_scenario_and_its_section_loads(name):
 @pytest.mark.parametrize("name", STRATEGIES.names())
 def test_every_strategy_loads_and_its_motion_term_matches_its_twist(name):
     s = scenario_from_dict({"controller": {"strategy": name, "r_over_h": 1.5}})
-    k = effective_r_over_h(s.controller)
-    assert k in (0.0, 1.5)
+    k = effective_r_over_h(s.controller)  # the strategy's own answer (a share of r/h, or 0)
+    assert 0.0 <= k <= 1.5
     term = STRATEGIES.get(name).motion_term(s.controller, 0.015)
     assert (term is None) == (k == 0.0)
     if term is not None:  # a twist of pitch h = r / k turns dz / h over an increment dz
         turned = sum(abs(term.rotation(1e-5)) for _ in range(10))
         assert turned == pytest.approx(1e-4 * k / 0.015, rel=1e-9)
+
+
+@pytest.mark.parametrize("name", STRATEGIES.names())
+def test_every_strategys_section_is_its_own_and_its_keys_load_flat_in_controller(name):
+    strategy = STRATEGIES.get(name)
+    section = strategy.section
+    if section is None:
+        return
+    assert dataclasses.is_dataclass(section) and issubclass(section, StrategySection)
+    default = section()
+    default.validate()  # its defaults are valid
+    s = scenario_from_dict({"controller": {"strategy": name, **to_tree(default)}})
+    assert s.controller.section(section) == default
+    assert set(to_tree(default)) <= set(s.to_dict()["controller"])  # resolved, flat
+    assert set(strategy.parameters) <= set(file_fields(section)) | set(
+        file_fields(type(s.controller))
+    )
+
+
+def test_a_key_two_strategies_declare_they_declare_alike():
+    declared: dict[str, tuple[Any, ...]] = {}
+    for name in STRATEGIES:
+        section = STRATEGIES.get(name).section
+        if section is None:
+            continue
+        for key, f in file_fields(section).items():
+            same = (f.default, f.type, dict(f.metadata))
+            assert declared.setdefault(key, same) == same, f"{name}: {key}"
 
 
 def test_every_fixture_is_reached_by_a_shipped_scenario():
@@ -174,4 +212,58 @@ def test_a_new_experiment_registers_with_its_own_section(tmp_path):
         with pytest.raises(screwbench.ConfigError, match="push.depth_mm: must be > 0"):
             load_scenario(path, ["push.depth_mm=-1"])
     with pytest.raises(screwbench.ConfigError, match="unknown experiment 'push'"):
+        load_scenario(path)  # gone with its registration
+
+
+# --- a new strategy with a parameter of its own: its module alone, registered ---------------
+
+
+@dataclasses.dataclass(frozen=True, kw_only=True)
+class _HalfTwistSection(StrategySection):
+    """The half twist's keys: the screw's r/h, and the share of it turned."""
+
+    r_over_h: float = screwbench.control.strategy.r_over_h_param()
+    twist_share: float = screwbench.units.param(0.5, gt=0, le=1)
+
+
+class _HalfTwistTerm(MotionTerm):
+    def __init__(self, r_over_h: float, radius_m: float) -> None:
+        self.pitch_m = radius_m / r_over_h
+
+    def rotation(self, dz_m: float) -> float:
+        return dz_m / self.pitch_m
+
+
+class _HalfTwist(Strategy):
+    """A continuous twist at `twist_share` of r/h."""
+
+    name = "half_twist"
+    parameters = ("r_over_h", "twist_share")
+    section = _HalfTwistSection
+
+    def twist_r_over_h(self, controller):
+        own = controller.section(_HalfTwistSection)
+        return own.twist_share * own.r_over_h
+
+    def motion_term(self, controller, radius_m):
+        return _HalfTwistTerm(self.twist_r_over_h(controller), radius_m)
+
+
+def test_a_new_strategy_registers_with_its_own_key(tmp_path):
+    path = tmp_path / "half.yaml"
+    path.write_text("controller:\n  strategy: half_twist\n  r_over_h: 2\n  twist_share: 0.25\n")
+    with STRATEGIES.registered(_HalfTwist()):
+        s = load_scenario(path)
+        assert s.controller.twist_share == 0.25 and s.effective_r_over_h == pytest.approx(0.5)
+        assert s.to_dict()["controller"]["twist_share"] == 0.25
+        assert load_scenario(SCENARIOS / "table5.yaml").controller.twist_share == 0.5  # default
+        with pytest.raises(screwbench.ConfigError, match="controller.twist_share: must be > 0"):
+            load_scenario(path, ["controller.twist_share=0"])
+        for test in (
+            test_every_strategy_loads_and_its_motion_term_matches_its_twist,
+            test_every_strategys_section_is_its_own_and_its_keys_load_flat_in_controller,
+        ):
+            test("half_twist")
+        test_a_key_two_strategies_declare_they_declare_alike()
+    with pytest.raises(screwbench.ConfigError, match="controller.twist_share: unknown key"):
         load_scenario(path)  # gone with its registration
