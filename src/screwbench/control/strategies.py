@@ -63,7 +63,7 @@ def is_reference(key: StrategyKey) -> bool:
     return bool(key[0] == REFERENCE)
 
 
-def strategy_for(r_over_h: float, twisting: str = "screw") -> str:
+def strategy_for(r_over_h: float, twisting: str = Screw.name) -> str:
     """The strategy a grid value of r/h means: 0 is the reference (linear), any other value
     the `twisting` strategy (screw, or spin)."""
     return REFERENCE if r_over_h == 0 else twisting

@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 
 from screwbench import paper, theory
-from screwbench.control import is_reference, key_label
+from screwbench.control import REFERENCE, Screw, is_reference, key_label
 from screwbench.control.strategies import StrategyKey
 from screwbench.experiments import insertion_setup
 from screwbench.experiments.base import (
@@ -195,13 +195,13 @@ def ratio_figure(groups: list[tuple[str, list[dict[str, Any]]]]) -> RatioFigure:
     for group, rows in groups:
         lines: dict[tuple[str, float], list[dict[str, Any]]] = {}
         for r in rows:
-            if r["strategy"] != "linear" and r["ratio_pct"] is not None:
+            if r["strategy"] != REFERENCE and r["ratio_pct"] is not None:
                 lines.setdefault((r["strategy"], r["insertion_speed_mm_s"]), []).append(r)
             if r["paper_pct"] is not None and r["r_over_h"] > 0:
                 paper_points[r["r_over_h"]] = r["paper_pct"]
         for (strategy, speed), members in lines.items():
             members = sorted(members, key=lambda r: r["r_over_h"])
-            reference = [r for r in rows if r["strategy"] == "linear"
+            reference = [r for r in rows if r["strategy"] == REFERENCE
                          and r["insertion_speed_mm_s"] == speed]  # fmt: skip
             points: list[tuple[float, float, tuple[float, float] | None, int]] = []
             if reference:
@@ -242,7 +242,7 @@ def _ratio_row(speed, key, members, fz_ok, ratio, ratios) -> dict[str, Any]:
     theory_ratio = theory.axial_force_ratio(k)
     at_paper_speed = speed == paper.TABLE5_SPEED_MM_S
     paper_pct = None
-    if at_paper_speed and key[0] in ("linear", "screw") and _papers_part(members):
+    if at_paper_speed and key[0] in (REFERENCE, Screw.name) and _papers_part(members):
         paper_pct = 100.0 if is_reference(key) else paper.TABLE5.get(k)
     return {
         "strategy": key[0],

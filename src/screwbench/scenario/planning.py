@@ -8,6 +8,7 @@ import math
 import warnings
 
 from screwbench import planner
+from screwbench.control import Screw
 from screwbench.errors import ConfigError, ScrewConstraintWarning
 from screwbench.scenario.model import Scenario
 
@@ -34,7 +35,7 @@ def apply_plan(scenario: Scenario) -> Scenario:
         if not result.feasible or result.r_over_h is None or result.motion_step_mm is None:
             raise ConfigError("controller.screw", "auto: no feasible stroke: " + result.violated[0])
         c = c.replace(
-            strategy="screw",
+            strategy=Screw.name,
             r_over_h=result.r_over_h,
             motion_step_m=result.motion_step_mm * 1e-3,
         )
@@ -50,7 +51,7 @@ def apply_plan(scenario: Scenario) -> Scenario:
             else:
                 warnings.warn(ScrewConstraintWarning(f"controller: {problem}"), stacklevel=3)
         scenario = dataclasses.replace(scenario, notes=tuple(notes))
-    if c.strategy == "screw" and scenario.effective_r_over_h > 0:
+    if c.strategy == Screw.name and scenario.effective_r_over_h > 0:
         _check_reversal_acceleration(scenario)
     return scenario
 

@@ -12,7 +12,7 @@ from typing import Any
 
 import yaml
 
-from screwbench.control import strategy_for
+from screwbench.control import REFERENCE, Screw, strategy_for
 from screwbench.errors import ConfigError
 from screwbench.outputs.folders import check_folder
 from screwbench.scenario import load_yaml
@@ -83,8 +83,8 @@ def grid_overrides(grid: dict[str, list[Any]], repeats: int) -> list[tuple[str, 
         first_seed = int(point.get(SEED, 0))
         overrides = [f"{k}={v}" for k, v in point.items() if k not in (R_OVER_H, STRATEGY, SEED)]
         if R_OVER_H in point:
-            strategy = strategy_for(point[R_OVER_H], str(point.get(STRATEGY, "screw")))
-            if strategy != "linear":  # a linear run's r/h means nothing
+            strategy = strategy_for(point[R_OVER_H], str(point.get(STRATEGY, Screw.name)))
+            if strategy != REFERENCE:  # a linear run's r/h means nothing
                 overrides.append(f"{R_OVER_H}={point[R_OVER_H]}")
             overrides.append(f"{STRATEGY}={strategy}")
         elif STRATEGY in point:

@@ -23,7 +23,7 @@ from typing import Any
 import numpy as np
 
 from screwbench import paper, theory
-from screwbench.control import is_reference
+from screwbench.control import Screw, is_reference
 from screwbench.experiments.base import has_window_fz, paired_by_seed, run_r_over_h, run_strategy
 from screwbench.studies.unknowns import CALIBRATED
 
@@ -228,7 +228,7 @@ def _linear(summary: dict[str, Any]) -> bool:
 
 def _screw_at(summaries: list[dict[str, Any]], k: float) -> list[dict[str, Any]]:
     """The runs of the paper's screw insertion (Eq. 42) at r/h `k`."""
-    return [s for s in summaries if run_strategy(s)[0] == "screw" and run_r_over_h(s) == k]
+    return [s for s in summaries if run_strategy(s)[0] == Screw.name and run_r_over_h(s) == k]
 
 
 def _resample(n: int, rng: np.random.Generator) -> np.ndarray:
