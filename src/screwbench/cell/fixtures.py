@@ -159,7 +159,9 @@ def _facet_frame(i: int, n: int) -> tuple[np.ndarray, np.ndarray, list[float]]:
     )
 
 
-def _add_walls(body, cfg: CellConfig, part, top_m: float, lay: Lay) -> list[str]:
+def _add_walls(
+    body: mujoco.MjsBody, cfg: CellConfig, part: mujoco.MjsDefault, top_m: float, lay: Lay
+) -> list[str]:
     """`hole_facets` boxes whose inner faces are tangent to the bore, from `top_m` down."""
     R, n, depth = 0.5 * cfg.hole_diameter_m, cfg.hole_facets, cfg.hole_depth_m
     names = []
@@ -178,7 +180,9 @@ def _add_walls(body, cfg: CellConfig, part, top_m: float, lay: Lay) -> list[str]
     return names
 
 
-def _add_edge_blend(body, cfg: CellConfig, part, edge: _Edge, lay: Lay) -> list[str]:
+def _add_edge_blend(
+    body: mujoco.MjsBody, cfg: CellConfig, part: mujoco.MjsDefault, edge: _Edge, lay: Lay
+) -> list[str]:
     """One capsule per wall facet along its top edge: the bore's rounded edge."""
     if edge.radius_m == 0:
         return []
@@ -200,7 +204,9 @@ def _add_edge_blend(body, cfg: CellConfig, part, edge: _Edge, lay: Lay) -> list[
     return names
 
 
-def _add_chamfer(body, cfg: CellConfig, part, edge: _Edge, lay: Lay) -> list[str]:
+def _add_chamfer(
+    body: mujoco.MjsBody, cfg: CellConfig, part: mujoco.MjsDefault, edge: _Edge, lay: Lay
+) -> list[str]:
     """One tilted box per wall facet (aligned with the walls, so that the chamfer polygon's
     corners meet the bore's), from the edge round up to the mouth."""
     n, c, a, c_depth = (
@@ -403,7 +409,13 @@ class RigidBore(Fixture):
                 f"at most {math.degrees(mouth_tilt_limit_rad(cfg)):.3g} deg",
             )
 
-    def build(self, body, cfg, part, plate) -> FixtureGeoms:
+    def build(
+        self,
+        body: mujoco.MjsBody,
+        cfg: CellConfig,
+        part: mujoco.MjsDefault,
+        plate: mujoco.MjsDefault,
+    ) -> FixtureGeoms:
         return add_rigid_bore(body, cfg, part, plate)
 
 
@@ -422,7 +434,13 @@ class ElasticBoreFixture(Fixture):
                 "the elastic bore takes a round-nosed or tapered peg (Eq. 35-37's lead-in)",
             )
 
-    def build(self, body, cfg, part, plate) -> FixtureGeoms:
+    def build(
+        self,
+        body: mujoco.MjsBody,
+        cfg: CellConfig,
+        part: mujoco.MjsDefault,
+        plate: mujoco.MjsDefault,
+    ) -> FixtureGeoms:
         return add_elastic_bore(body, cfg, part, plate)
 
     def pair_solimp(self, cfg: CellConfig) -> tuple[float, ...]:
@@ -443,7 +461,13 @@ class TiltedPlane(Fixture):
         if not 0 <= cfg.plane_tilt_rad < math.radians(10):
             raise ConfigError(f"{prefix}.plane_tilt_rad", "must lie in [0, 10) deg")
 
-    def build(self, body, cfg, part, plate) -> FixtureGeoms:
+    def build(
+        self,
+        body: mujoco.MjsBody,
+        cfg: CellConfig,
+        part: mujoco.MjsDefault,
+        plate: mujoco.MjsDefault,
+    ) -> FixtureGeoms:
         return add_plane(body, cfg, part)
 
 

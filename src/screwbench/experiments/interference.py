@@ -141,7 +141,7 @@ def sliding_friction(scenario: Scenario, r_over_h: float | None = None) -> float
     k = scenario.effective_r_over_h if r_over_h is None else r_over_h
     speed = scenario.controller.insertion_speed_m_s * math.hypot(1.0, k)
     ratio = speed / fit.friction_reference_speed_m_s
-    return scenario.cell.friction * ratio**fit.friction_speed_exponent
+    return scenario.cell.friction * float(ratio**fit.friction_speed_exponent)
 
 
 def taper_slope(scenario: Scenario) -> float:
@@ -156,7 +156,8 @@ def _peg_radius(scenario: Scenario, height_m: np.ndarray) -> np.ndarray:
     """The rubber peg's free radius at `height_m` above its tool point (the taper's tip)."""
     fit = section_of(scenario)
     height = np.minimum(height_m, fit.taper_length_m)
-    return 0.5 * scenario.cell.peg_diameter_m + taper_slope(scenario) * height
+    radius: np.ndarray = 0.5 * scenario.cell.peg_diameter_m + taper_slope(scenario) * height
+    return radius
 
 
 def rubber_body_compliance(scenario: Scenario, samples: int = 4001) -> tuple[float, float]:
@@ -252,7 +253,8 @@ def _window_stroke_ends(dtheta: np.ndarray, rows: np.ndarray) -> np.ndarray:
     stroke that starts or ends exactly at the window's edge counts as complete and one that
     runs past it does not."""
     lo, hi = max(int(rows[0]) - 1, 0), min(int(rows[-1]) + 2, len(dtheta))
-    return _stroke_ends(dtheta[lo:hi])[rows - lo]
+    mask: np.ndarray = _stroke_ends(dtheta[lo:hi])[rows - lo]
+    return mask
 
 
 def _line_at(x: np.ndarray, y: np.ndarray, at: float) -> float:

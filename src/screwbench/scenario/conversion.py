@@ -69,8 +69,8 @@ def from_tree(cls: type, tree: Any, path: str, **derived: Any) -> Any:
     members = _members(cls)
     readers: dict[str, list[int]] = {}  # a member's key -> the members that declare it
     for i, member in enumerate(members):
-        for key, f in file_fields(member).items():
-            keys.setdefault(key, f)
+        for key, declared in file_fields(member).items():
+            keys.setdefault(key, declared)
             readers.setdefault(key, []).append(i)
     kwargs = dict(derived)
     parts: dict[str, dict[str, Any]] = {field.name: {} for field, _ in flat}
