@@ -37,7 +37,7 @@ def test_the_taper_scenarios_interference_area_matches_numerical_integration():
 def test_patch_stiffness_gives_the_lame_pressure():
     """K delta / A of one patch is Eq. 33/38's contact pressure."""
     cfg = load_scenario(STRAIGHT).cell_config()
-    elastic, r_h, delta = cfg.elastic, 0.5 * cfg.hole_diameter_m, 0.15e-3
+    elastic, r_h, delta = cfg.fixture_section, 0.5 * cfg.hole_diameter_m, 0.15e-3
     area = 2 * math.pi * r_h * elastic.ring_pitch_m / elastic.patches_per_ring
     E_e = theory.effective_modulus_elastic_peg(elastic.modulus_pa, elastic.poisson_ratio)
     assert elastic.patch_stiffness_n_m * delta / area == pytest.approx(

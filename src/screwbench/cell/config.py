@@ -5,8 +5,9 @@ Every field is declared once (`screwbench.units.param`: SI name and value, the u
 writes it in, its bounds); the scenario file's `cell:` section is this dataclass. Fields made
 with `derived()` are not keys: the scenario sets them from its other sections (the robot, the
 drawn fixture error, the run's timestep, the controller's period, the sensor with the run's
-seed, and what the experiment puts in the cell). `screwbench.cell.build` turns a `CellConfig`
-into a MuJoCo model; nothing here imports it.
+seed, and what the experiment puts in the cell: its fixture, with the fixture's own
+parameters, a `FixtureSection` beside the fixture's class). `screwbench.cell.build` turns a
+`CellConfig` into a MuJoCo model; nothing here imports it.
 """
 
 from __future__ import annotations
@@ -16,7 +17,6 @@ from dataclasses import dataclass
 from typing import Literal
 
 from screwbench.cell.contact import ContactConfig
-from screwbench.cell.elastic import ElasticBore
 from screwbench.cell.error_control import ErrorControlConfig
 from screwbench.cell.sensor import SensorConfig
 from screwbench.errors import ConfigError
@@ -38,6 +38,17 @@ MAX_STIFFNESS = 1e12  # N/m and N m/rad: five orders above the sensor's (a rigid
 MAX_MODE_HZ = 1e4  # the tool's physical modes are 0.4-1.9 kHz; nothing above is resolved
 MAX_TOOL_KG = 10.0  # the IRB 1200's payload is 5-7 kg
 MAX_TOOL_MM = 500.0  # the gripper's reach below the sensor face
+
+
+@dataclass(frozen=True, kw_only=True)
+class FixtureSection:
+    """The base of a fixture's own parameters (a frozen, keyword-only dataclass beside its
+    fixture, `Fixture.section`: the elastic bore's `cell.elastic.ElasticBore`, the plane's
+    `cell.fixtures.PlaneSection`), carried by the cell as `CellConfig.fixture_section`."""
+
+    def validate(self, prefix: str) -> None:
+        """Raise `ConfigError` naming the first invalid field."""
+        check_bounds(self, prefix)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -195,15 +206,14 @@ class CellConfig:
             servos' set-points, `Cell.set_joint_targets`). None: set-points act at once.
         sensor: the F/T sensor (a cell built directly has an ideal one).
         fixture: what the peg meets, a name of `screwbench.cell.fixtures.FIXTURES`:
-            "rigid_bore" (a hole), "elastic_bore" (an interference fit, with `elastic`) or
-            "plane" (the point-contact bench of Fig. 12).
-        elastic: the elastic interface of the "elastic_bore" fixture; the peg may then be
-            wider than the hole.
+            "rigid_bore" (a hole), "elastic_bore" (an interference fit: the peg may then be
+            wider than the hole) or "plane" (the point-contact bench of Fig. 12).
+        fixture_section: the fixture's own parameters (its `Fixture.section`: the elastic
+            bore's interface, the plane's tilt and contact depth; None for the rigid bore,
+            whose parameters are the hole's keys).
         peg_taper: (top diameter, taper length) in m: the peg is a cone from
             `peg_diameter_m` at its tip to the top diameter over the taper length, then a
             cylinder up to the sensor (the paper's 29-34 mm rubber peg); None: a capsule.
-        plane_tilt_rad: beta0 of the plane fixture (angle between plane and peg axis).
-        plane_contact_depth_m: where along the nominal axis the plane meets the peg's edge.
     """
 
     peg_diameter_m: float = param(29.96, "mm", ge=MIN_DIAMETER_MM, le=MAX_DIAMETER_MM)
@@ -243,10 +253,8 @@ class CellConfig:
     setpoint_ramp_s: float | None = derived(None)
     sensor: SensorConfig = derived(factory=SensorConfig.ideal)
     fixture: str = derived("rigid_bore")
-    elastic: ElasticBore | None = derived(None)
+    fixture_section: FixtureSection | None = derived(None)
     peg_taper: tuple[float, float] | None = derived(None)
-    plane_tilt_rad: float = derived(math.radians(0.5))
-    plane_contact_depth_m: float = derived(0.005)
 
     def validate(self, prefix: str = "cell") -> None:
         """Raise `ConfigError` naming the first invalid field, by its file key (what the

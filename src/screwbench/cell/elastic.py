@@ -12,13 +12,14 @@ import mujoco
 import numpy as np
 
 from screwbench import theory
+from screwbench.cell.config import FixtureSection
 from screwbench.cell.contact import SOLIMP_MAX, ContactConfig, Solimp, validate_solimp
 from screwbench.errors import ConfigError
 from screwbench.units import check_bounds, param
 
 
 @dataclass(frozen=True, kw_only=True)
-class ElasticBore:
+class ElasticBore(FixtureSection):
     """The lumped elastic interface of an interference fit.
 
     Attributes:

@@ -48,13 +48,13 @@ from __future__ import annotations
 import math
 from abc import ABC, abstractmethod
 from dataclasses import dataclass, field
-from typing import ClassVar
+from typing import ClassVar, TypeVar
 
 import mujoco
 import numpy as np
 
-from screwbench.cell.config import CellConfig
-from screwbench.cell.elastic import PATCH_SOLIMP, set_patch_impedance
+from screwbench.cell.config import CellConfig, FixtureSection
+from screwbench.cell.elastic import PATCH_SOLIMP, ElasticBore, set_patch_impedance
 from screwbench.cell.hertz import conformal_radius_m
 from screwbench.errors import ConfigError
 from screwbench.registry import Registry
@@ -277,8 +277,7 @@ def add_elastic_bore(
 ) -> FixtureGeoms:
     """Rings of spring-backed contact patches on the bore circle (module docstring), the top
     plate and the floor. Returns the patch geoms' names."""
-    elastic = cfg.elastic
-    assert elastic is not None  # (`ElasticBoreFixture.validate` checked it)
+    elastic = section_of(cfg, ElasticBore)
     R, rho, n = 0.5 * cfg.hole_diameter_m, elastic.patch_radius_m, elastic.patches_per_ring
     stiffness = elastic.patch_stiffness_n_m
     damping = 2.0 * elastic.damping_ratio * math.sqrt(stiffness * elastic.patch_mass_kg)
@@ -313,13 +312,14 @@ def add_elastic_bore(
 
 def add_plane(body: mujoco.MjsBody, cfg: CellConfig, part: mujoco.MjsDefault) -> FixtureGeoms:
     """The point-contact plane (module docstring): its face passes through the peg's edge
-    (x = -r) at depth `plane_contact_depth_m` and makes beta0 = `plane_tilt_rad` with the axis,
-    approaching it along +z. Returns the plane geom's name."""
-    beta, r = cfg.plane_tilt_rad, 0.5 * cfg.peg_diameter_m
+    (x = -r) at depth `PlaneSection.contact_depth_m` and makes beta0 = `PlaneSection.tilt_rad`
+    with the axis, approaching it along +z. Returns the plane geom's name."""
+    plane = section_of(cfg, PlaneSection)
+    beta, r = plane.tilt_rad, 0.5 * cfg.peg_diameter_m
     normal = np.array([math.cos(beta), 0.0, -math.sin(beta)])  # face normal, towards the peg
     along = np.array([math.sin(beta), 0.0, math.cos(beta)])  # in the face, along the slide
     thickness, half = 0.01, 0.05
-    face_point = np.array([-r, 0.0, cfg.plane_contact_depth_m])
+    face_point = np.array([-r, 0.0, plane.contact_depth_m])
     body.add_geom(
         name="plane",
         default=part,
@@ -332,21 +332,71 @@ def add_plane(body: mujoco.MjsBody, cfg: CellConfig, part: mujoco.MjsDefault) ->
     return FixtureGeoms(walls=["plane"], lay={"plane": (normal, np.array([0.0, 1.0, 0.0]))})
 
 
+F = TypeVar("F", bound=FixtureSection)
+
+
+def section_of(cfg: CellConfig, cls: type[F]) -> F:
+    """The cell's fixture section, which must be a `cls`.
+
+    Raises:
+        ConfigError: the cell has none of that class.
+    """
+    section = cfg.fixture_section
+    if not isinstance(section, cls):
+        raise ConfigError(
+            "cell.fixture_section",
+            f"the {cfg.fixture} fixture needs its {cls.__name__}, got {section!r}",
+        )
+    return section
+
+
+@dataclass(frozen=True, kw_only=True)
+class PlaneSection(FixtureSection):
+    """The tilted plane's parameters (SI; set by the point-contact bench's section).
+
+    Attributes:
+        tilt_rad: beta0, the angle between the plane and the peg axis.
+        contact_depth_m: where along the nominal axis the plane meets the peg's edge.
+    """
+
+    tilt_rad: float = math.radians(0.5)
+    contact_depth_m: float = 0.005
+
+    def validate(self, prefix: str) -> None:
+        if not 0 <= self.tilt_rad < math.radians(10):
+            raise ConfigError(f"{prefix}.tilt_rad", "must lie in [0, 10) deg")
+
+
 class Fixture(ABC):
     """What the peg meets (module docstring). A fixture does not know the peg's shape.
 
     Attributes:
         name: its registry name (`cell.fixture`).
+        section: the class of its own parameters (`CellConfig.fixture_section`; None: it has
+            none beyond the cell's keys).
         clearance_fit: whether the peg goes into it with clearance (a rigid bore: what the
             reciprocation planner, Eq. 28-32, plans for).
     """
 
     name: ClassVar[str]
     clearance_fit: ClassVar[bool] = False
+    section: ClassVar[type[FixtureSection] | None] = None
+
+    def validate(self, cfg: CellConfig, prefix: str) -> None:
+        """Raise `ConfigError` if the cell does not suit this fixture: its section is the
+        fixture's own (and valid), then `validate_cell`."""
+        given = cfg.fixture_section
+        if self.section is None and given is not None:
+            raise ConfigError(
+                f"{prefix}.fixture_section", f"the {self.name} fixture takes none, got {given!r}"
+            )
+        if self.section is not None:
+            section_of(cfg, self.section).validate(f"{prefix}.fixture_section")
+        self.validate_cell(cfg, prefix)
 
     @abstractmethod
-    def validate(self, cfg: CellConfig, prefix: str) -> None:
-        """Raise `ConfigError` if the cell does not suit this fixture."""
+    def validate_cell(self, cfg: CellConfig, prefix: str) -> None:
+        """Raise `ConfigError` if the cell's keys do not suit this fixture."""
 
     @abstractmethod
     def build(
@@ -393,7 +443,7 @@ class RigidBore(Fixture):
         """The conformal radius of the peg in the bore (`cell.hertz.conformal_radius_m`)."""
         return conformal_radius_m(0.5 * cfg.peg_diameter_m, 0.5 * cfg.hole_diameter_m)
 
-    def validate(self, cfg: CellConfig, prefix: str) -> None:
+    def validate_cell(self, cfg: CellConfig, prefix: str) -> None:
         if not cfg.hole_diameter_m > cfg.peg_diameter_m:
             raise ConfigError(
                 f"{prefix}.hole_diameter_mm",
@@ -423,11 +473,9 @@ class ElasticBoreFixture(Fixture):
     """An interference fit: rings of spring-backed patches on the bore (Tables 3-4)."""
 
     name = "elastic_bore"
+    section = ElasticBore
 
-    def validate(self, cfg: CellConfig, prefix: str) -> None:
-        if cfg.elastic is None:
-            raise ConfigError(f"{prefix}.elastic", "the elastic_bore fixture needs its parameters")
-        cfg.elastic.validate(f"{prefix}.elastic")
+    def validate_cell(self, cfg: CellConfig, prefix: str) -> None:
         if cfg.peg_chamfer_m is not None and cfg.peg_taper is None:
             raise ConfigError(
                 f"{prefix}.peg_chamfer_mm",
@@ -444,22 +492,20 @@ class ElasticBoreFixture(Fixture):
         return add_elastic_bore(body, cfg, part, plate)
 
     def pair_solimp(self, cfg: CellConfig) -> tuple[float, ...]:
-        assert cfg.elastic is not None  # (validate checked it)
-        return cfg.elastic.solimp or PATCH_SOLIMP
+        return section_of(cfg, ElasticBore).solimp or PATCH_SOLIMP
 
     def set_impedance(self, model: mujoco.MjModel, cfg: CellConfig) -> None:
-        assert cfg.elastic is not None
-        set_patch_impedance(model, cfg.elastic, cfg.contact)
+        set_patch_impedance(model, section_of(cfg, ElasticBore), cfg.contact)
 
 
 class TiltedPlane(Fixture):
     """The point-contact bench's plane at beta0 to the peg axis (Tables 1-2)."""
 
     name = "plane"
+    section = PlaneSection
 
-    def validate(self, cfg: CellConfig, prefix: str) -> None:
-        if not 0 <= cfg.plane_tilt_rad < math.radians(10):
-            raise ConfigError(f"{prefix}.plane_tilt_rad", "must lie in [0, 10) deg")
+    def validate_cell(self, cfg: CellConfig, prefix: str) -> None:
+        """(The plane's own checks: `PlaneSection.validate`.)"""
 
     def build(
         self,

@@ -124,7 +124,7 @@ class InterferenceSection(ExperimentSection):
             cell,
             tool=dataclasses.replace(cell.tool, grip_stiffness=grip),
             fixture=ElasticBoreFixture.name,
-            elastic=self.bore,
+            fixture_section=self.bore,
             peg_taper=taper,
             friction=sliding_friction(scenario),
             # the step's error control trips at the rigid bore's converged Hertz contact (2 um);

@@ -33,6 +33,7 @@ import numpy as np
 
 from screwbench import theory
 from screwbench.cell import Cell, CellConfig, build_cell
+from screwbench.cell.fixtures import PlaneSection
 from screwbench.cell.motion import press_offset, ramped_travel, rotation_matrix
 from screwbench.cell.probe import place_tool
 from screwbench.cell.stepping import Stepper
@@ -91,8 +92,9 @@ class PointContactSection(ExperimentSection):
             cell,
             fixture="plane",
             peg_chamfer_m=None,  # the bench slides the round peg's edge (Fig. 12)
-            plane_tilt_rad=self.plane_tilt_rad,
-            plane_contact_depth_m=self.contact_depth_m,
+            fixture_section=PlaneSection(
+                tilt_rad=self.plane_tilt_rad, contact_depth_m=self.contact_depth_m
+            ),
         )
 
 
