@@ -15,6 +15,7 @@ import pytest
 import screwbench
 from conftest import SCENARIOS, SHORT, SWEEP_FILES
 from screwbench.cell import FIXTURES, build_cell
+from screwbench.cell.config import FixtureSection
 from screwbench.cell.fixtures import Fixture
 from screwbench.control import STRATEGIES, Strategy, effective_r_over_h
 from screwbench.control.config import StrategySection
@@ -152,6 +153,22 @@ def test_a_key_two_strategies_declare_they_declare_alike():
         for key, f in file_fields(section).items():
             same = (f.default, f.type, dict(f.metadata))
             assert declared.setdefault(key, same) == same, f"{name}: {key}"
+
+
+@pytest.mark.parametrize("name", FIXTURES.names())
+def test_every_fixtures_section_is_its_own_and_a_cell_without_it_is_refused(name):
+    fixture = FIXTURES.get(name)
+    cell = next(c for c in (load_scenario(p).cell_config() for p in SHIPPED) if c.fixture == name)
+    assert (cell.fixture_section is None) == (fixture.section is None)
+    if fixture.section is not None:
+        assert dataclasses.is_dataclass(fixture.section)
+        assert issubclass(fixture.section, FixtureSection)
+        assert type(cell.fixture_section) is fixture.section
+    other = next(
+        f.section() for f in FIXTURES.entries() if f.section not in (None, fixture.section)
+    )
+    with pytest.raises(screwbench.ConfigError, match="cell.fixture_section"):
+        fixture.validate(dataclasses.replace(cell, fixture_section=other), "cell")
 
 
 def test_every_fixture_is_reached_by_a_shipped_scenario():
