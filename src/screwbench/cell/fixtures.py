@@ -4,7 +4,11 @@ A fixture is an entry of `FIXTURES` (the contract is `Fixture`): it checks what 
 cell (`validate`), fills the fixture body (the hole frame: origin on the axis at depth 0, z
 pointing along the insertion) and returns the names of the geoms the peg contacts through
 explicit pairs (`build_cell` adds the pairs with the contact model's parameters and the
-fixture's `pair_solimp`). To add a fixture: a class here and one registry line.
+fixture's `pair_solimp`). A fixture's own parameters are its `section` (a `FixtureSection`
+beside the class, which the experiment that uses the fixture puts in `CellConfig.fixture_section`);
+what differs between fixtures is a method of theirs (`radius_along_m`, `clearance_fit`,
+`pair_solimp`), never a branch on a fixture's name elsewhere. To add a fixture: a class here (its
+`name`, its section) and one registry line.
 
 Rigid bore (clearance fit, Table 5): `hole_facets` boxes whose inner faces are tangent to the
 bore circle (cell module docstring for the clearance this leaves); the bore's edge broken by a

@@ -5,7 +5,8 @@ r/h means.
 Registered: `linear` (Eq. 41 alone, the reference of every ratio: `strategy.REFERENCE`),
 `screw` (Eq. 42's reciprocating term, `control.screw`) and `spin` (a continuous twist,
 `control.spin`). The contract is `control.strategy.Strategy`; to add one, a module with its
-class and one line below.
+class (its `name`, its `StrategySection` of keys) and one line below (with its import): the
+registry test covers it as it does these.
 """
 
 from __future__ import annotations
