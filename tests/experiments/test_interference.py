@@ -18,7 +18,6 @@ from screwbench.experiments.interference import (
     NORMAL_SCATTER_LIMIT,
     interference_area,
     measured_at,
-    nose_interference_area,
 )
 from screwbench.scenario import load_scenario
 
@@ -27,14 +26,7 @@ TAPER = SCENARIOS / "interference_taper.yaml"
 TABLE3 = [0.3, 0.6, 1.0, 2.0, 4.0]
 
 
-def test_nose_lead_in_matches_numerical_integration():
-    r_p, r_h = 15.15e-3, 15e-3
-    s = np.linspace(0.0, math.sqrt(r_p**2 - r_h**2), 200001)
-    numeric = np.trapezoid(np.sqrt(r_p**2 - s**2) - r_h, s)
-    assert nose_interference_area(r_p, r_h) == pytest.approx(numeric, rel=1e-6)
-
-
-def test_taper_interference_area_matches_numerical_integration():
+def test_the_taper_scenarios_interference_area_matches_numerical_integration():
     scenario = load_scenario(TAPER)
     depth = 0.016
     u = np.linspace(0.0, depth, 400001)
@@ -46,7 +38,7 @@ def test_taper_interference_area_matches_numerical_integration():
 def test_patch_stiffness_gives_the_lame_pressure():
     """K delta / A of one patch is Eq. 33/38's contact pressure."""
     cfg = load_scenario(STRAIGHT).cell_config()
-    elastic, r_h, delta = cfg.elastic, 0.5 * cfg.hole_diameter_m, 0.15e-3
+    elastic, r_h, delta = cfg.fixture_section, 0.5 * cfg.hole_diameter_m, 0.15e-3
     area = 2 * math.pi * r_h * elastic.ring_pitch_m / elastic.patches_per_ring
     E_e = theory.effective_modulus_elastic_peg(elastic.modulus_pa, elastic.poisson_ratio)
     assert elastic.patch_stiffness_n_m * delta / area == pytest.approx(

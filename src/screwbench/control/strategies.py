@@ -5,7 +5,8 @@ r/h means.
 Registered: `linear` (Eq. 41 alone, the reference of every ratio: `strategy.REFERENCE`),
 `screw` (Eq. 42's reciprocating term, `control.screw`) and `spin` (a continuous twist,
 `control.spin`). The contract is `control.strategy.Strategy`; to add one, a module with its
-class and one line below.
+class (its `name`, its `StrategySection` of keys) and one line below (with its import): the
+registry test covers it as it does these.
 """
 
 from __future__ import annotations
@@ -20,9 +21,9 @@ from screwbench.control.strategy import REFERENCE, Linear, Strategy
 from screwbench.registry import Registry
 
 STRATEGIES: Registry[Strategy] = Registry("strategy", "controller.strategy")
-STRATEGIES.add("linear", Linear())
-STRATEGIES.add("screw", Screw())
-STRATEGIES.add("spin", Spin())
+STRATEGIES.add(Linear())
+STRATEGIES.add(Screw())
+STRATEGIES.add(Spin())
 
 StrategyKey = tuple[Any, ...]  # (name, value of each of its parameters)
 
@@ -60,10 +61,10 @@ def key_label(key: StrategyKey) -> str:
 
 def is_reference(key: StrategyKey) -> bool:
     """Whether a strategy key is the reference every ratio divides by (linear insertion)."""
-    return key[0] == REFERENCE
+    return bool(key[0] == REFERENCE)
 
 
-def strategy_for(r_over_h: float, twisting: str = "screw") -> str:
+def strategy_for(r_over_h: float, twisting: str = Screw.name) -> str:
     """The strategy a grid value of r/h means: 0 is the reference (linear), any other value
     the `twisting` strategy (screw, or spin)."""
     return REFERENCE if r_over_h == 0 else twisting

@@ -33,6 +33,7 @@ import numpy as np
 
 from screwbench import theory
 from screwbench.cell import Cell, CellConfig, RunState, build_cell
+from screwbench.cell.fixtures import PlaneSection
 from screwbench.cell.motion import press_offset, ramped_travel, rotation_matrix
 from screwbench.cell.probe import place_tool
 from screwbench.cell.stepping import Stepper
@@ -82,14 +83,18 @@ class PointContactSection(ExperimentSection):
     discard_fraction: float = param(0.3, ge=0, lt=0.9)
     contact_depth_m: float = param(5.0, "mm", ge=-100, le=100)
 
+    def cell_presets(self) -> dict[str, Any]:
+        return {"peg_chamfer_mm": None}  # the bench slides the round peg's edge (Fig. 12)
+
     def apply_to_cell(self, cell: CellConfig, scenario: Scenario) -> CellConfig:
         """What the bench changes in the cell: a tilted plane instead of the hole."""
         return dataclasses.replace(
             cell,
             fixture="plane",
             peg_chamfer_m=None,  # the bench slides the round peg's edge (Fig. 12)
-            plane_tilt_rad=self.plane_tilt_rad,
-            plane_contact_depth_m=self.contact_depth_m,
+            fixture_section=PlaneSection(
+                tilt_rad=self.plane_tilt_rad, contact_depth_m=self.contact_depth_m
+            ),
         )
 
 
