@@ -250,11 +250,6 @@ def _num(value: float) -> str:
     return f"{value:.12g}"
 
 
-def bounds_text(f: dataclasses.Field) -> str:
-    """The declared bounds of a field, in the file's unit, for documentation ("> 0")."""
-    return _out_of_bounds(math.nan, *declared_bounds(f)).removeprefix("must be ")
-
-
 def whole_steps(span: float, step: float) -> int:
     """How many `step`s make `span` (a control period of MuJoCo steps, a step of finer ones):
     n >= 1 when span = n step to 1e-9 of span, else 0."""

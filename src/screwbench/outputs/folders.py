@@ -30,7 +30,6 @@ from screwbench.errors import ConfigError
 from screwbench.version import __version__
 
 MARKER = ".screwbench"
-KINDS = ("run", "sweep", "comparison", "report", "jamming_diagram")
 
 
 def kind_of(folder: Path) -> str | None:

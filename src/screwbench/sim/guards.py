@@ -23,14 +23,9 @@ class JointLimits:
         self._mid, self._half_range = self.mid.tolist(), self.half_range.tolist()
         self._inv_max_dq = self.inv_max_dq.tolist()
 
-    def scale_to_speed(self, dq: np.ndarray) -> np.ndarray:
-        """`dq` slowed down as a whole so that no joint exceeds its speed limit."""
-        over = (np.abs(dq) * self.inv_max_dq).max()
-        return dq / over if over > 1.0 else dq
-
     def scale_floats(self, dq: list[float]) -> list[float]:
-        """`scale_to_speed` on plain floats (the same operations; a NaN in `dq` leaves it
-        unscaled, as the array's max does)."""
+        """`dq` slowed down as a whole so that no joint exceeds its speed limit (a NaN in `dq`
+        leaves it unscaled, as numpy's max would)."""
         inv = self._inv_max_dq
         ratios = [abs(dq[i]) * inv[i] for i in range(len(dq))]
         over = max(ratios)

@@ -77,11 +77,6 @@ def comparison_rows(runs: list[RunRecord]) -> list[dict[str, Any]]:
     return experiment_of(runs).comparison_rows([r.summary for r in runs])
 
 
-def format_table(runs: list[RunRecord], rows: list[dict[str, Any]]) -> str:
-    """The comparison as a fixed-width text table (`Experiment.format_comparison`)."""
-    return experiment_of(runs).format_comparison(rows)
-
-
 @dataclass(frozen=True)
 class Comparison:
     """A written comparison: its rows, its text table and the files written."""
