@@ -26,5 +26,5 @@ controller:
 run:
   depth_mm: 30                 # from the bottom of the chamfer
   window_mm: [22, 28]
-  timestep_ms: 0.5              # MuJoCo step (converged: scripts/bench_convergence.py)
+  timestep_ms: 0.5              # MuJoCo step (converged: benchmarks/convergence.py)
   seed: 0

@@ -2,7 +2,7 @@
 # every draw is a new fixture error (tilt magnitude and azimuth, lateral offset) drawn by the
 # scenario from run.seed, a new clearance, friction and insertion speed; each runs linear and
 # screw at r/h 1 and 2.
-# Run with:  python scripts/bench_robustness.py          (200 draws, 600 runs)
+# Run with:  python benchmarks/robustness.py          (200 draws, 600 runs)
 #   or:      screwbench sweep scenarios/robustness.yaml
 scenario: table5.yaml
 samples: 200

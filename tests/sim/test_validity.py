@@ -200,7 +200,7 @@ def _jam_draw(*extra: str) -> dict:
 
 
 def test_a_chamfer_crossing_that_passes_through_is_said_and_the_error_control_resolves_it():
-    # (about 15 s) The mechanism (scripts/probe_contact_dropout.py): the tip left the bore's
+    # (about 15 s) The mechanism (tools/probe_contact_dropout.py): the tip left the bore's
     # edge round by 0.3 um (mj_geomDistance), the next step carried the pressed peg, free,
     # 24 um into the edge, and the contacts it then made threw it through the wall.
     coarse = _jam_draw(NO_CONTROL)

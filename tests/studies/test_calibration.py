@@ -268,7 +268,7 @@ def test_a_hidden_friction_is_recovered_and_the_anisotropy_flagged_from_a_linear
 
 @pytest.mark.slow
 def test_hidden_sets_are_recovered_and_a_held_out_setting_predicted(tmp_path):
-    """Issue 23's validation (scripts/bench_calibrate.py prints the same; ~9 min on 2 cores):
+    """Issue 23's validation (benchmarks/calibrate.py prints the same; ~9 min on 2 cores):
     for three hidden sets (friction, tilt, azimuth, a z force bias), logs of linear and screw
     r/h 1 insertion written with the sensor's noise, per-log zero and drift, every run at
     0.25 ms: every determined key's interval covers its hidden value, friction within 5 % and
@@ -277,7 +277,7 @@ def test_hidden_sets_are_recovered_and_a_held_out_setting_predicted(tmp_path):
     import importlib.util
 
     spec = importlib.util.spec_from_file_location(
-        "bench_calibrate", Path(__file__).resolve().parents[2] / "scripts" / "bench_calibrate.py"
+        "bench_calibrate", Path(__file__).resolve().parents[2] / "benchmarks" / "calibrate.py"
     )
     assert spec is not None and spec.loader is not None
     bench = importlib.util.module_from_spec(spec)

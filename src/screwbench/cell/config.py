@@ -149,7 +149,7 @@ class CellConfig:
             device, chosen for speed where it is converged: the mouth stage's narrow phase
             grows with it (a mouth crossing steps 1.5x faster at 256 than at 512), and 256
             against 1024 moves R'_Fz by 0.01 pp, the linear F_z by 0 and the chamfer peak by
-            1.7 % (`python scripts/bench_convergence.py --device "tip mesh facets (256)"`).
+            1.7 % (`python benchmarks/convergence.py --device "tip mesh facets (256)"`).
         hole_diameter_m: bore diameter (paper: 30.00 mm).
         fit: an ISO 286 fit of the hole and the peg ("H7/g6"; `screwbench.iso286`), or None.
             With a fit, `hole_diameter_mm` is the nominal size and each run draws the hole's

@@ -37,7 +37,7 @@ class ElasticBore:
             (r/h 4 at 2 mm/s) chattered off it (normal load 4-231 N, f_a 19 % of Eq. 35); with
             0.01 kg the peg's normal load still scattered 0.7-1.1 % about its trend, with
             0.003 kg 0.1-0.3 %. Refined toward the rubber's mass in
-            `scripts/table4_sensitivity.py` (case `patch_1g`).
+            `benchmarks/table4_sensitivity.py` (case `patch_1g`).
         damping_ratio: damping of each patch's spring-mass.
         contact_stiffness_n_m: static normal stiffness of a peg/patch contact (numerical: the
             patch spring is the rubber). Chosen 5e5 N/m, 110 times the patch spring (~1.6 um

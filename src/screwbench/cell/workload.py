@@ -28,8 +28,8 @@ against the table while no link can reach it.
 Measured (docs/performance.md): the sleep filter takes the kinematics from 3.3 to 1.4 us a step,
 the arm's table test was 1.5-2.6 us of the narrow and broad phases; with the Stepper's sensors in
 each period's last step only, a 12 mm Table 5 run steps 1.38x faster inside mj_step and runs
-1.22-1.24x faster end to end (`python scripts/bench_workload.py`), its results bit-identical
-(`python scripts/check_identical.py`).
+1.22-1.24x faster end to end (`python benchmarks/workload.py`), its results bit-identical
+(`python tools/check_identical.py`).
 """
 
 from __future__ import annotations

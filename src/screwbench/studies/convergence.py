@@ -1,5 +1,5 @@
 """The convergence study: every numerical device of the clearance-fit cell moved toward its
-physical or exact limit, on drawn Table 5 repeats (`scripts/bench_convergence.py`,
+physical or exact limit, on drawn Table 5 repeats (`benchmarks/convergence.py`,
 docs/robustness.md).
 
 The control period is not among them: it is the robot controller's (the paper gives none; an

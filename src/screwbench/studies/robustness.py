@@ -3,7 +3,7 @@
 `scenarios/robustness.yaml` draws per sample a fixture error (tilt magnitude and azimuth, lateral
 offset: the scenario's `misalignment.draw_*`), a clearance, a friction and an insertion speed,
 and runs linear and screw at r/h 1 and 2 with the same draw. `analyse` turns the rows into what
-the benchmark reports (`scripts/bench_robustness.py`, docs/robustness.md):
+the benchmark reports (`benchmarks/robustness.py`, docs/robustness.md):
 
 - status counts per variant, and which "aborted" runs had a numerical cause (a MuJoCo warning,
   a non-finite state) rather than a physical one (a protective stop, a joint limit);

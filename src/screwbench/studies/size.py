@@ -6,7 +6,7 @@ The estimate: a run simulates its approach, the chamfer and its depth at v_a, at
 `REALTIME_FACTOR` times real time per worker at MuJoCo's step of `REFERENCE_TIMESTEP_S` (the
 cost is per step: half the step, half the factor; the mouth's finer step likewise over the
 chamfer crossing), after building its cell (`BUILD_S`):
-measured by `scripts/bench_convergence.py` on a 2-core machine with 2 workers (3.75 s per
+measured by `benchmarks/convergence.py` on a 2-core machine with 2 workers (3.75 s per
 Table 5 run of 32 s at a uniform 0.5 ms, 7.0-7.5 s at 0.25 ms; docs/robustness.md; the mouth's
 0.125 ms adds about 16 %). A study whose runs jam in the mouth takes longer (the jam study:
 19 min measured, a few minutes over the estimate); a loaded machine is slower.

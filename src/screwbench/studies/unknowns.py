@@ -201,14 +201,14 @@ UNKNOWNS: list[Unknown] = [
         "body (G J / L: 7-74 N m/rad for 20-0 mm free) winds up 2 M_t / k_t per reversal, more "
         "than the stroke at r/h 0.3 from 5 mm free (R_h 17-59 % against the paper's 82 %, with "
         "the earlier 0.3 kg patches); "
-        "swept by scripts/table4_sensitivity.py (docs/experiments.md)",
+        "swept by benchmarks/table4_sensitivity.py (docs/experiments.md)",
         kind="chosen",
     ),
     Unknown(
         quantity="taper length of the 29 -> 34 mm peg (Table 4)",
         value="40 mm (tan alpha 0.0625), range 30-50 mm",
         source="assumption: not in the paper; 30-50 mm engages the 29 mm tip in the 30 mm bore "
-        "at 16 mm with the paper's f_a order; swept by scripts/table4_sensitivity.py",
+        "at 16 mm with the paper's f_a order; swept by benchmarks/table4_sensitivity.py",
         kind="assumed",
     ),
     Unknown(
@@ -216,7 +216,7 @@ UNKNOWNS: list[Unknown] = [
         value="0.5, range 0.5-1.0",
         source="assumption: rubber has no single friction coefficient (it depends on hardness, "
         "finish and speed); handbook tables give ~0.8 static, 0.76 sliding for dry rubber on "
-        "dry steel (after Bowden and Tabor); swept by scripts/table4_sensitivity.py",
+        "dry steel (after Bowden and Tabor); swept by benchmarks/table4_sensitivity.py",
         kind="assumed",
     ),
     Unknown(
@@ -225,7 +225,7 @@ UNKNOWNS: list[Unknown] = [
         source="assumption: rubber's friction on a smooth hard surface rises with the sliding "
         "speed below a maximum at higher speeds (Grosch 1963; Schallamach's bond model); the "
         "exponent at the 2-8 mm/s of Table 4 is not known for this peg; swept by "
-        "scripts/table4_sensitivity.py",
+        "benchmarks/table4_sensitivity.py",
         kind="assumed",
     ),
 ]

@@ -1,6 +1,7 @@
-"""Every script in scripts/ answers `--help` with its usage and does nothing else
-(`calibrate_example.py --help` took "--help" as its output folder and started a calibration;
-`profile_run.py --help` crashed)."""
+"""Every script in benchmarks/, examples/ and tools/ answers `--help` with its usage and does
+nothing else (`calibrate_example.py --help` took "--help" as its output folder and started a
+calibration; `profile_run.py --help` crashed). The benchmarks' and the example's runs:
+tests/test_benchmarks.py."""
 
 from __future__ import annotations
 
@@ -9,7 +10,10 @@ import subprocess
 import sys
 from pathlib import Path
 
-SCRIPTS = sorted((Path(__file__).resolve().parents[1] / "scripts").glob("*.py"))
+ROOT = Path(__file__).resolve().parents[1]
+SCRIPTS = sorted(
+    p for folder in ("benchmarks", "examples", "tools") for p in (ROOT / folder).glob("*.py")
+)
 
 # One interpreter runs each script as `python SCRIPT --help` would (runpy, as __main__): the
 # simulation stack they import is imported once (about 2 s in all, not 1 s a script).
@@ -32,7 +36,7 @@ print(json.dumps(answers))
 
 
 def test_every_script_answers_help_and_writes_nothing(tmp_path):
-    assert len(SCRIPTS) >= 10
+    assert len(SCRIPTS) >= 15
     child = subprocess.run(
         [sys.executable, "-c", CHILD, *map(str, SCRIPTS)],
         cwd=tmp_path,

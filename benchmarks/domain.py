@@ -10,8 +10,8 @@ through, the statuses that differ from the reference, R'_Fz per r/h and the line
 against the reference's (over the draws valid in both), and the summed `wall_time_s` and
 MuJoCo steps of the default runs and of the reference's (ratios of one run).
 
-Run: python scripts/bench_domain.py [--draws 4] [--reference 2] [--workers 2]
-     python scripts/bench_domain.py --smoke   (one fit, one short draw: seconds)
+Run: python benchmarks/domain.py [--draws 4] [--reference 2] [--workers 2]
+     python benchmarks/domain.py --smoke   (one fit, one short draw: seconds)
 """
 
 from __future__ import annotations
@@ -23,6 +23,10 @@ from pathlib import Path
 
 import numpy as np
 
+from screwbench import load_scenario, run_scenario
+from screwbench.errors import ScrewbenchError
+from screwbench.sim.validity import passed_through
+
 SCENARIO = Path(__file__).resolve().parents[1] / "scenarios" / "table5.yaml"
 FITS = ("H7/g6", "H7/f7")
 DIAMETERS_MM = (20, 30, 50)
@@ -33,7 +37,7 @@ STRATEGIES = {
     "r/h 4": ["controller.strategy=screw", "controller.r_over_h=4"],
 }
 REFERENCE = ["run.error_control=false", "run.mouth_timestep_ms=null", "run.timestep_ms=0.125"]
-SMOKE = ["run.depth_mm=3", "run.window_mm=[1,3]"]
+SMOKE = ["run.depth_mm=3", "run.window_mm=[1,3]"]  # the runs of --smoke
 
 
 def draw_overrides(fit: str, diameter_mm: float, seed: int) -> list[str]:
@@ -58,10 +62,6 @@ def draw_overrides(fit: str, diameter_mm: float, seed: int) -> list[str]:
 
 
 def _one(overrides: list[str]) -> dict:
-    from screwbench import load_scenario, run_scenario
-    from screwbench.errors import ScrewbenchError
-    from screwbench.sim.validity import passed_through
-
     try:
         s = run_scenario(load_scenario(SCENARIO, overrides)).summary
     except ScrewbenchError as exc:  # e.g. a transition draw of a fit: refused, not simulated

@@ -3,7 +3,9 @@ paper's reading, and from the strokes' steady ends) with each unknown the paper 
 the ends of its range, and the numerical devices moved toward their refined limits; per case
 the RMS against the paper and whether R_h rises with r/h (docs/experiments.md, section 2).
 
-Run: python scripts/table4_sensitivity.py [--cases baseline,taper_30,...] [--workers 2]
+Run: python benchmarks/table4_sensitivity.py [--cases baseline,taper_30,...] [--workers 2]
+     python benchmarks/table4_sensitivity.py --smoke   (the baseline, linear and r/h 1, on a
+         10 mm taper 5 mm deep: seconds)
 """
 
 from __future__ import annotations
@@ -12,12 +14,15 @@ import argparse
 import math
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
+from typing import Any
 
 from screwbench import paper, run_scenario
 from screwbench.scenario import load_scenario
 
 TAPER = Path(__file__).resolve().parents[1] / "scenarios" / "interference_taper.yaml"
 ROWS = [0.0, 0.3, 0.6, 1.0, 2.0, 4.0]
+# the runs of --smoke: the taper engages 2 mm in (at 8 mm on the shipped 40 mm one)
+SMOKE = ["interference.taper_length_mm=10", "run.depth_mm=5", "run.window_mm=[2,5]"]
 
 # name -> (what it is, its overrides)
 CASES = {
@@ -45,15 +50,17 @@ CASES = {
 }  # fmt: skip
 
 
-def _run(job: tuple[str, float]) -> tuple[str, float, dict]:
-    case, k = job
+def _run(job: tuple[str, float, tuple[str, ...]]) -> tuple[str, float, dict[str, Any]]:
+    """One row `k` (r/h, 0 for linear) of `case`, with the overrides `extra` after its own."""
+    case, k, extra = job
     strategy = ["controller.strategy=linear"] if k == 0 else [f"controller.r_over_h={k:g}"]
-    scenario = load_scenario(TAPER, [*CASES[case][1], *strategy])
+    scenario = load_scenario(TAPER, [*CASES[case][1], *strategy, *extra])
     return case, k, run_scenario(scenario).summary
 
 
 def _rms(values: dict[float, float]) -> float:
-    diffs = [values[k] - 100 * hw / h for k, (_, _, hw, h) in paper.TABLE4.items() if k]
+    """The RMS of R_h (%) against the paper's over the rows of `values`."""
+    diffs = [v - 100 * paper.TABLE4[k][2] / paper.TABLE4[k][3] for k, v in values.items()]
     return math.sqrt(sum(d * d for d in diffs) / len(diffs))
 
 
@@ -61,28 +68,30 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--cases", default=",".join(CASES), help="comma-separated case names")
     parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--smoke", action="store_true", help="the baseline's 2 rows, 5 mm deep")
     args = parser.parse_args()
-    cases = args.cases.split(",")
-    jobs = [(c, k) for c in cases for k in ROWS]
+    cases = ["baseline"] if args.smoke else args.cases.split(",")
+    rows_rh, extra = ([0.0, 1.0], tuple(SMOKE)) if args.smoke else (ROWS, ())
+    jobs = [(c, k, extra) for c in cases for k in rows_rh]
     with ProcessPoolExecutor(args.workers) as pool:
         results = {(c, k): s for c, k, s in pool.map(_run, jobs)}
-    paper_rh = [f"{100 * hw / h:5.1f}" for k, (_, _, hw, h) in paper.TABLE4.items() if k]
-    print(f"{'':12s} R_h % at r/h {', '.join(f'{k:g}' for k in ROWS[1:])}")
+    paper_rh = [f"{100 * paper.TABLE4[k][2] / paper.TABLE4[k][3]:5.1f}" for k in rows_rh[1:]]
+    print(f"{'':12s} R_h % at r/h {', '.join(f'{k:g}' for k in rows_rh[1:])}")
     print(f"{'paper':12s} {' '.join(paper_rh)}")
     for case in cases:
-        rows = {k: results[case, k] for k in ROWS}
+        rows = {k: results[case, k] for k in rows_rh}
         invalid = sorted({k for k, s in rows.items() if s.get("invalid_reasons")})
         line = [f"{case:12s}"]
         for key, name in (("h_w_peaks_mm", "peaks"), ("h_w_mm", "steady")):
-            rh = {k: 100 * rows[k][key] / rows[k]["h_w_theory_mm"] for k in ROWS[1:]}
+            rh = {k: 100 * rows[k][key] / rows[k]["h_w_theory_mm"] for k in rows_rh[1:]}
             v = list(rh.values())
             rising = all(b > a for a, b in zip(v[:-1], v[1:], strict=True))
             line.append(
                 f"{name} {' '.join(f'{v:5.1f}' for v in rh.values())} "
                 f"(RMS {_rms(rh):4.1f} pp, {'rising' if rising else 'not rising'})"
             )
-        fa = " ".join(f"{rows[k]['fa_peak_n']:5.1f}" for k in ROWS)
-        mt = " ".join(f"{rows[k]['mt_peak_nm']:5.3f}" for k in ROWS[1:])
+        fa = " ".join(f"{rows[k]['fa_peak_n']:5.1f}" for k in rows_rh)
+        mt = " ".join(f"{rows[k]['mt_peak_nm']:5.3f}" for k in rows_rh[1:])
         line.append(f"peak f_a N {fa} | M_t N m {mt}")
         if invalid:
             line.append(f"INVALID at r/h {invalid}")

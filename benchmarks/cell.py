@@ -11,7 +11,8 @@ With `--against REV` it measures the cell of that git revision too, in the same 
 temporary worktree; three interleaved rounds each, best of each), and prints each line's cost
 in both trees and their ratio.
 
-Run: python scripts/bench_cell.py [--robot irb1200_5_09] [--steps 5000] [--against 30f68b6]
+Run: python benchmarks/cell.py [--robot irb1200_5_09] [--steps 5000] [--against 30f68b6]
+     python benchmarks/cell.py --smoke   (200 steps a timing: seconds)
 """
 
 from __future__ import annotations
@@ -51,6 +52,12 @@ def _time_steps(model: mujoco.MjModel, data: mujoco.MjData, steps: int) -> float
     return best
 
 
+def _this_script(tree: Path) -> Path:
+    """This benchmark in the worktree `tree` (scripts/bench_cell.py before it moved here)."""
+    moved = tree / "benchmarks" / "cell.py"
+    return moved if moved.exists() else tree / "scripts" / "bench_cell.py"
+
+
 def _against(rev: str, steps: int, robot: str) -> None:
     """This script here and at `rev`, interleaved in subprocesses: in-contact us/step of both."""
     root = Path(__file__).resolve().parents[1]
@@ -72,7 +79,7 @@ def _against(rev: str, steps: int, robot: str) -> None:
                     out = subprocess.run(
                         [
                             sys.executable,
-                            str(src / "scripts" / "bench_cell.py"),
+                            str(_this_script(src)),
                             "--steps",
                             str(steps),
                             "--robot",
@@ -106,7 +113,10 @@ def main() -> None:
     parser.add_argument("--robot", default="irb1200_5_09")
     parser.add_argument("--steps", type=int, default=5000)
     parser.add_argument("--against", metavar="REV", help="also measure the cell of this revision")
+    parser.add_argument("--smoke", action="store_true", help="200 steps a timing (seconds)")
     args = parser.parse_args()
+    if args.smoke:
+        args.steps = 200
     if args.against:
         _against(args.against, args.steps, args.robot)
         return
@@ -129,7 +139,9 @@ def main() -> None:
     # The pairs a resting peg can reach within a 12 ms control period (`cell.reach`); the
     # state is re-pressed from the same start so that both measure the same contact.
     cell.stage_contacts(pressed, 0.012)
-    acting, pruned = int(cell.stages.acting.sum()), cell.stages.pruned
+    stages = cell.stages
+    assert stages is not None  # (a cell with a bore: the peg/hole pairs are staged)
+    acting, pruned = int(stages.acting.sum()), stages.pruned
     t_pruned = _time_steps(m, pressed, args.steps)
     # As a run steps: control periods through the Stepper (from the same pressed state)
     stepper = Stepper(cell, pressed, 0.012)

@@ -16,8 +16,10 @@ single runs are made in subprocesses, one per run, alternating this tree and TRE
 each tree's `src`), best of `--rounds` each, and printed side by side; `--no-sweep` leaves out
 the sweep.
 
-Run: python scripts/bench_run.py [--rounds 2] [--sweep-depth-mm 6] [--jam 40]
-     python scripts/bench_run.py --against ../wt21_ref --rounds 3 --no-sweep
+Run: python benchmarks/run.py [--rounds 2] [--sweep-depth-mm 6] [--jam 40]
+     python benchmarks/run.py --against ../wt21_ref --rounds 3 --no-sweep
+     python benchmarks/run.py --smoke   (one round of 1 mm runs, a 2-run sweep, the jam
+         study's first draw 1 mm deep: seconds)
 """
 
 from __future__ import annotations
@@ -30,6 +32,8 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+from typing import Any
+from unittest import mock
 
 import screwbench.sim.insertion as insertion
 from screwbench import run_scenario
@@ -41,6 +45,8 @@ ROOT = Path(__file__).resolve().parents[1]
 SCENARIO = ROOT / "scenarios" / "table5.yaml"
 JAM = ROOT / "scenarios" / "jam_rate.yaml"
 CASES = {"linear": [], "screw r/h 2": ["controller.strategy=screw", "controller.r_over_h=2"]}
+SWEEP_R_OVER_H = [0, 0.6, 1, 1.5, 2]
+SMOKE = ["run.depth_mm=1", "run.window_mm=[0,1]"]  # the runs of --smoke
 
 
 def _single(overrides: list[str]) -> dict[str, float]:
@@ -55,11 +61,8 @@ def _single(overrides: list[str]) -> dict[str, float]:
         loop["periods"] = self.stepper.periods
         return out
 
-    insertion._Loop.run = timed
-    try:
+    with mock.patch.object(insertion._Loop, "run", timed):
         s = run_scenario(load_scenario(SCENARIO, overrides)).summary
-    finally:
-        insertion._Loop.run = run
     return {
         "wall_s": s["wall_time_s"],
         "step_s": s["mj_step_time_s"],
@@ -68,12 +71,13 @@ def _single(overrides: list[str]) -> dict[str, float]:
     }
 
 
-def single_runs(rounds: int) -> None:
+def single_runs(rounds: int, extra: list[str]) -> None:
+    """Each case with and without pruning, best of `rounds` (the overrides `extra` in each)."""
     for name, overrides in CASES.items():
         best: dict[bool, dict[str, float]] = {}
         for _ in range(rounds):
             for prune in (True, False):
-                r = _single([*overrides, f"run.prune_pairs={str(prune).lower()}"])
+                r = _single([*overrides, *extra, f"run.prune_pairs={str(prune).lower()}"])
                 if prune not in best or r["wall_s"] < best[prune]["wall_s"]:
                     best[prune] = r
         for prune in (True, False):
@@ -111,13 +115,13 @@ def _line(r: dict[str, float]) -> str:
     )
 
 
-def against(other: Path, rounds: int) -> None:
+def against(other: Path, rounds: int, extra: list[str]) -> None:
     """The single runs of this tree and of `other`, alternating, best of `rounds` each (by
     the ratio end to end / raw: the machine's load scales both)."""
     trees = {"this tree": ROOT, str(other): other}
     for name, overrides in CASES.items():
         for prune in (True, False):
-            case = [*overrides, f"run.prune_pairs={str(prune).lower()}"]
+            case = [*overrides, *extra, f"run.prune_pairs={str(prune).lower()}"]
             best: dict[str, dict[str, float]] = {}
             for _ in range(rounds):
                 for label, tree in trees.items():
@@ -130,14 +134,14 @@ def against(other: Path, rounds: int) -> None:
                 print(f"  {label:24s} {_line(best[label])}")
 
 
-def sweep(depth: float) -> None:
-    grid = {
-        "controller.r_over_h": [0, 0.6, 1, 1.5, 2],
+def sweep(depth: float, r_over_h: list[float], repeats: int = 2) -> None:
+    """A sweep over `r_over_h`, `repeats` each, `depth` mm deep, on 1 and on 2 workers."""
+    grid: dict[str, list[Any]] = {
+        "controller.r_over_h": list(r_over_h),
         "run.depth_mm": [depth],
         "run.window_mm": [[0, depth]],
     }
-    repeats = 2
-    n = repeats * len(grid["controller.r_over_h"])
+    n = repeats * len(r_over_h)
     times = {}
     with tempfile.TemporaryDirectory() as tmp:
         for workers in (1, 2):
@@ -151,10 +155,13 @@ def sweep(depth: float) -> None:
     )
 
 
-def jam(samples: int) -> None:
+def jam(samples: int, extra: list[str]) -> None:
+    """The jam study's first `samples` draws (the overrides `extra` in each run) on 2 workers."""
     with tempfile.TemporaryDirectory() as tmp:
         start = time.perf_counter()
-        result = run_sweep_file(JAM, Path(tmp) / "jam", workers=2, samples=samples, yes=True)
+        result = run_sweep_file(
+            JAM, Path(tmp) / "jam", workers=2, samples=samples, overrides=extra, yes=True
+        )
         elapsed = time.perf_counter() - start
     n = len(result.rows)
     print(
@@ -178,19 +185,26 @@ def main() -> None:
         "--against", type=Path, metavar="TREE", help="single runs against another worktree"
     )
     parser.add_argument("--no-sweep", action="store_true", help="leave out the sweep")
+    parser.add_argument("--smoke", action="store_true", help="seconds: 1 mm runs, --jam 1")
     parser.add_argument("--single-json", help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.single_json is not None:
         print(json.dumps(_single(json.loads(args.single_json))))
         return
+    extra = SMOKE if args.smoke else []
+    rounds = 1 if args.smoke else args.rounds
     if args.against is not None:
-        against(args.against.resolve(), args.rounds)
+        against(args.against.resolve(), rounds, extra)
     else:
-        single_runs(args.rounds)
+        single_runs(rounds, extra)
     if not args.no_sweep:
-        sweep(args.sweep_depth_mm)
-    if args.jam:
-        jam(args.jam)
+        if args.smoke:
+            sweep(1.0, SWEEP_R_OVER_H[:1], repeats=2)
+        else:
+            sweep(args.sweep_depth_mm, SWEEP_R_OVER_H)
+    jam_draws = 1 if args.smoke else args.jam
+    if jam_draws:
+        jam(jam_draws, extra)
 
 
 if __name__ == "__main__":

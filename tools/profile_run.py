@@ -5,8 +5,8 @@ Prints, for one run of SCENARIO (default scenarios/table5.yaml) with KEY=VALUE o
 each stage (approach, mouth, side) the MuJoCo steps, us per step and per narrow phase, and the
 wall time; then the loop's parts in us per call and per control period.
 
-Run: python scripts/profile_run.py [SCENARIO] [KEY=VALUE ...]
-e.g. python scripts/profile_run.py scenarios/table5.yaml run.prune_pairs=false
+Run: python tools/profile_run.py [SCENARIO] [KEY=VALUE ...]
+e.g. python tools/profile_run.py scenarios/table5.yaml run.prune_pairs=false
 """
 
 from __future__ import annotations
@@ -64,7 +64,7 @@ def main() -> None:
 
     def staged_advance(self):
         d, stages = self.data, self.cell.stages
-        name = STAGES.get(stages.active if stages else None, "no stages")
+        name = STAGES.get(stages.active, "no stages") if stages else "no stages"
         before = (d.timer[T.mjTIMER_STEP].duration, d.timer[T.mjTIMER_COL_NARROW].duration)
         steps = d.timer[T.mjTIMER_STEP].number
         out = advance(self)
@@ -75,7 +75,7 @@ def main() -> None:
         ]
         return out
 
-    stepping.Stepper.advance = staged_advance
+    stepping.Stepper.advance = staged_advance  # type: ignore[method-assign]  # (this process)
     for owner, name, label in PARTS:
         f = getattr(owner, name)
 

@@ -1,7 +1,7 @@
 """Where a run's peg passes through a wall: the deepest contact (its two geoms) and the tip's
 motion over the steps before the first contact deeper than a threshold (docs/jamming.md).
 
-Run: python scripts/probe_contact_dropout.py [--job linear_00010] [--deeper-um 40] [KEY=VALUE ...]
+Run: python tools/probe_contact_dropout.py [--job linear_00010] [--deeper-um 40] [KEY=VALUE ...]
 (`--job` picks a run of scenarios/jam_rate.yaml; overrides follow: run.mouth_timestep_ms=null
 gives the uniform 0.5 ms step at which linear_00010's chamfer crossing passes through, the
 default's finer step in the mouth resolves it; run.timestep_ms=0.25 or

@@ -8,7 +8,7 @@ draws all three by default), the taper in the elastic bore, the point-contact be
 UR5 cell. Each tree runs in a subprocess of its own (PYTHONPATH = its
 `src`); the reference's results are cached by its commit in the temporary directory.
 
-Run: python scripts/check_identical.py --ref /path/to/reference/worktree [--only NAME ...]
+Run: python tools/check_identical.py --ref /path/to/reference/worktree [--only NAME ...]
 """
 
 from __future__ import annotations
@@ -102,7 +102,8 @@ def dump(out: Path, only: list[str]) -> None:
         result = run_scenario(load_scenario(ROOT / "scenarios" / scenario, overrides))
         tables[name] = result.table
         summaries[name] = _numbers(result.summary)
-    np.savez(out.with_suffix(".npz"), **tables)
+    # (numpy's stub types savez's keywords as its `allow_pickle` flag's bool)
+    np.savez(out.with_suffix(".npz"), **tables)  # type: ignore[arg-type]
     out.with_suffix(".json").write_text(json.dumps(summaries, default=repr))
 
 

@@ -11,23 +11,31 @@ Writes robustness.json and robustness.png into the output folder (docs/robustnes
 (into OUT/reference) and prints the statuses that differ from it, and R'_Fz and the linear F_z
 against it over the draws valid in both.
 
-Run: python scripts/bench_robustness.py [--samples 200] [--workers 2] [--out runs/robustness]
+Run: python benchmarks/robustness.py [--samples 200] [--workers 2] [--out runs/robustness]
      [--reference 30]
 (a second run into the same folder reuses the finished runs).
+     python benchmarks/robustness.py --smoke   (2 draws 3 mm deep, the first also as the
+         reference, into a temporary folder unless --out: seconds)
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import tempfile
 import time
+from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 from screwbench.studies.random_sweep import run_sweep_file
 from screwbench.studies.robustness import analyse, format_report, plot_report
 
 SWEEP = Path(__file__).resolve().parents[1] / "scenarios" / "robustness.yaml"
 REFERENCE = ["run.error_control=false", "run.mouth_timestep_ms=null", "run.timestep_ms=0.125"]
+# the runs of --smoke: no draw's F_z resolved in the window, each R' line "no usable draw" (at
+# 2 mm one draw is usable, and `format_report` fails on the SD of a single draw)
+SMOKE = ["run.depth_mm=3", "run.window_mm=[1,3]"]
 
 
 def _by_run(rows: list[dict]) -> dict[tuple[str, int], dict]:
@@ -58,37 +66,36 @@ def compare_with_reference(rows: list[dict], reference: list[dict]) -> str:
     lines += [f"    {v} draw {i}: {a} (reference {b})" for (v, i), a, b in differ]
     samples = sorted({k[1] for k, _, _ in pairs})
 
-    def fz(table: dict, variant: str, i: int) -> float | None:
+    def fz(table: dict[tuple[str, int], dict[str, Any]], variant: str, i: int) -> float | None:
         row = table.get((variant, i))
-        ok = row is not None and row.get("valid") and row.get("status") == "inserted"
-        return float(row["mean_fz_window_n"]) if ok and row.get("mean_fz_window_n") else None
+        if row is None or not row.get("valid") or row.get("status") != "inserted":
+            return None
+        return float(row["mean_fz_window_n"]) if row.get("mean_fz_window_n") else None
 
     for variant in sorted({k[0] for k, _, _ in pairs} - {"linear"}):
-        both = [
-            i
-            for i in samples
-            if None
-            not in (
-                fz(runs, variant, i),
-                fz(runs, "linear", i),
-                fz(ref, variant, i),
-                fz(ref, "linear", i),
-            )
-        ]
-        if not both:
+        ratios = []  # (this run's, the reference's) screw / linear F_z, draws valid in both
+        for i in samples:
+            mine, mine_lin = fz(runs, variant, i), fz(runs, "linear", i)
+            theirs, theirs_lin = fz(ref, variant, i), fz(ref, "linear", i)
+            if mine and mine_lin and theirs and theirs_lin:
+                ratios.append((mine / mine_lin, theirs / theirs_lin))
+        if not ratios:
             continue
-        r_run = sum(fz(runs, variant, i) / fz(runs, "linear", i) for i in both) / len(both)
-        r_ref = sum(fz(ref, variant, i) / fz(ref, "linear", i) for i in both) / len(both)
+        r_run = sum(r for r, _ in ratios) / len(ratios)
+        r_ref = sum(r for _, r in ratios) / len(ratios)
         lines.append(
             f"    {variant}: R'_Fz {100 * r_run:.2f} % against {100 * r_ref:.2f} % "
-            f"({100 * (r_run - r_ref):+.2f} pp, mean over {len(both)} draws)"
+            f"({100 * (r_run - r_ref):+.2f} pp, mean over {len(ratios)} draws)"
         )
-    lin = [i for i in samples if fz(runs, "linear", i) and fz(ref, "linear", i)]
-    if lin:
-        errors = [fz(runs, "linear", i) / fz(ref, "linear", i) - 1 for i in lin]
+    errors = []  # the linear F_z against the reference's, draws valid in both
+    for i in samples:
+        mine_lin, theirs_lin = fz(runs, "linear", i), fz(ref, "linear", i)
+        if mine_lin and theirs_lin:
+            errors.append(mine_lin / theirs_lin - 1)
+    if errors:
         lines.append(
             f"    linear F_z against the reference: mean {100 * sum(errors) / len(errors):+.2f} %, "
-            f"worst {100 * max(errors, key=abs):+.2f} % ({len(lin)} draws)"
+            f"worst {100 * max(errors, key=abs):+.2f} % ({len(errors)} draws)"
         )
     wall = lambda t: sum(float(r.get("wall_time_s") or 0) for r in t)  # noqa: E731
     steps = lambda t: sum(float(r.get("mj_steps") or 0) for r in t)  # noqa: E731
@@ -105,25 +112,42 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--samples", type=int, default=200, help="draws (3 runs each)")
     parser.add_argument("--workers", type=int, default=None, help="processes (default: cores)")
-    parser.add_argument("--out", type=Path, default=Path("runs/robustness"))
+    parser.add_argument("--out", type=Path, help="output folder (default runs/robustness)")
     parser.add_argument(
         "--reference", type=int, default=0, help="first N draws also at a uniform 0.125 ms step"
     )
+    parser.add_argument("--smoke", action="store_true", help="2 short draws, 1 as reference")
     args = parser.parse_args()
+    if not args.smoke:
+        benchmark(args.out or Path("runs/robustness"), args.samples, args.workers, args.reference)
+        return
+    with tempfile.TemporaryDirectory() as tmp:
+        benchmark(args.out or Path(tmp) / "robustness", 2, args.workers, 1, SMOKE)
+
+
+def benchmark(
+    out: Path,
+    samples: int,
+    workers: int | None,
+    reference_draws: int,
+    extra: Sequence[str] = (),
+) -> None:
+    """The benchmark's `samples` draws (their runs with the overrides `extra`) into `out`, the
+    first `reference_draws` also at the reference step into `out`/reference."""
     start = time.perf_counter()
-    result = run_sweep_file(SWEEP, args.out, workers=args.workers, samples=args.samples)
+    result = run_sweep_file(SWEEP, out, workers=workers, samples=samples, overrides=list(extra))
     report = analyse(result.rows)
     print(format_report(report))
-    print(f"  wall time {time.perf_counter() - start:.0f} s ({args.out})")
-    (args.out / "robustness.json").write_text(json.dumps(report.to_dict(), indent=2))
-    plot_report(report, args.out / "robustness.png")
-    if args.reference:
+    print(f"  wall time {time.perf_counter() - start:.0f} s ({out})")
+    (out / "robustness.json").write_text(json.dumps(report.to_dict(), indent=2))
+    plot_report(report, out / "robustness.png")
+    if reference_draws:
         reference = run_sweep_file(
             SWEEP,
-            args.out / "reference",
-            workers=args.workers,
-            samples=args.reference,
-            overrides=REFERENCE,
+            out / "reference",
+            workers=workers,
+            samples=reference_draws,
+            overrides=[*REFERENCE, *extra],
         )
         print(compare_with_reference(result.rows, reference.rows))
         print(f"  wall time with the reference {time.perf_counter() - start:.0f} s")

@@ -21,7 +21,9 @@ Prints, measured in this one run:
 - with `--jam N`: the jam study's first N draws x 3 strategies run one after another in this
   process: the share of mj_step in their time and the same two floors in runs per minute.
 
-Run: python scripts/bench_floor.py [--steps 3000] [--results runs/report_quick ...] [--jam 20]
+Run: python benchmarks/floor.py [--steps 3000] [--results runs/report_quick ...] [--jam 20]
+     python benchmarks/floor.py --smoke   (100 steps a timing, 1 mm runs, the jam study's
+         first draw 1 mm deep: seconds)
 """
 
 from __future__ import annotations
@@ -29,11 +31,15 @@ from __future__ import annotations
 import argparse
 import concurrent.futures
 import csv
+import functools
 import json
 import math
 import multiprocessing as mp
 import time
 import warnings
+from collections.abc import Callable
+from multiprocessing.queues import Queue
+from multiprocessing.synchronize import Barrier
 from pathlib import Path
 
 import mujoco
@@ -49,6 +55,8 @@ from screwbench.studies.random_sweep import load_sweep_file, random_jobs
 ROOT = Path(__file__).resolve().parents[1]
 TABLE5, JAM = ROOT / "scenarios" / "table5.yaml", ROOT / "scenarios" / "jam_rate.yaml"
 NSIM = 8  # simulations in the batch
+TWELVE_MM = ("run.depth_mm=12", "run.window_mm=[4,10]")
+SMOKE = ("run.depth_mm=1", "run.window_mm=[0,1]")  # the runs of --smoke
 _STATE = mujoco.mjtState.mjSTATE_INTEGRATION
 DT_S = load_scenario(TABLE5).cell_config().timestep_s  # the run's step at the defaults
 
@@ -94,7 +102,7 @@ def _batch_us(model: mujoco.MjModel, data: mujoco.MjData, steps: int, nthread: i
     return 1e6 * best
 
 
-def _process(queue, pressed: bool, steps: int, start) -> None:
+def _process(queue: Queue, pressed: bool, steps: int, start: Barrier) -> None:
     cell, data = _cell_state(pressed)
     start.wait()
     queue.put(_loop_us(cell.model, data, steps))
@@ -102,7 +110,8 @@ def _process(queue, pressed: bool, steps: int, start) -> None:
 
 def _processes_us(pressed: bool, steps: int, n: int) -> float:
     """us per simulated step of `n` processes stepping a cell each at once (the pool's way)."""
-    queue, start = mp.Queue(), mp.Barrier(n)
+    queue: Queue[float] = mp.Queue()
+    start = mp.Barrier(n)
     procs = [mp.Process(target=_process, args=(queue, pressed, steps, start)) for _ in range(n)]
     for p in procs:
         p.start()
@@ -131,35 +140,38 @@ def scaling(steps: int) -> dict[str, float]:
     return speedup
 
 
-def _run(seed: int) -> float:
-    """A 12 mm Table 5 linear run; its seconds end to end."""
-    overrides = ["run.depth_mm=12", "run.window_mm=[4,10]", f"run.seed={seed}"]
+def _run(seed: int, depth: tuple[str, ...] = TWELVE_MM) -> float:
+    """A Table 5 linear run (12 mm deep, or `depth`'s overrides); its seconds end to end."""
+    overrides = [*depth, f"run.seed={seed}"]
     t0 = time.perf_counter()
     run_scenario(load_scenario(TABLE5, overrides))
     return time.perf_counter() - t0
 
 
-def runs_at_once() -> None:
+def runs_at_once(depth: tuple[str, ...] = TWELVE_MM) -> None:
     """Two runs one after the other, at once in two threads of one process, at once in two
     processes. MuJoCo lets go of the interpreter inside mj_step (its steps run in parallel in
     threads, as a batch's would) while the Python of the two runs takes turns: what batching
     runs without a controller vectorised over them would get."""
-    _run(0)  # imports and caches warm
+    run = functools.partial(_run, depth=depth)
+    run(0)  # imports and caches warm
     t0 = time.perf_counter()
-    _run(0), _run(1)
+    run(0), run(1)
     one = time.perf_counter() - t0
     walls = {}
-    for label, executor in (
-        ("two threads of one process", concurrent.futures.ThreadPoolExecutor),
-        ("two processes", concurrent.futures.ProcessPoolExecutor),
-    ):
+    executors: dict[str, Callable[..., concurrent.futures.Executor]] = {
+        "two threads of one process": concurrent.futures.ThreadPoolExecutor,
+        "two processes": concurrent.futures.ProcessPoolExecutor,
+    }
+    for label, executor in executors.items():
         with executor(max_workers=2) as pool:
-            list(pool.map(_run, [0, 0]))  # start-up and caches warm
+            list(pool.map(run, [0, 0]))  # start-up and caches warm
             t0 = time.perf_counter()
-            list(pool.map(_run, [0, 1]))
+            list(pool.map(run, [0, 1]))
             walls[label] = time.perf_counter() - t0
+    deep = next(o for o in depth if o.startswith("run.depth_mm=")).split("=")[1]
     print(
-        f"two 12 mm Table 5 runs: one after the other {one:.2f} s; "
+        f"two {deep} mm Table 5 runs: one after the other {one:.2f} s; "
         + "; ".join(f"{k} {v:.2f} s (x{one / v:.2f})" for k, v in walls.items())
     )
 
@@ -220,9 +232,10 @@ def floors(folders: list[Path], free_step_s: float, speedup: float) -> None:
                 print("  " + _floor_line(str(path.relative_to(folder)), t, free_step_s, speedup))
 
 
-def jam_floor(draws: int, free_step_s: float, speedup: float) -> None:
-    """The jam study's first `draws` draws x its strategies, one after another in this process:
-    where their time goes, and the runs per minute on 2 cores with no Python at all."""
+def jam_floor(draws: int, free_step_s: float, speedup: float, extra: tuple[str, ...] = ()) -> None:
+    """The jam study's first `draws` draws x its strategies (with the overrides `extra`), one
+    after another in this process: where their time goes, and the runs per minute on 2 cores
+    with no Python at all."""
     sweep = load_sweep_file(JAM)
     jobs = random_jobs(sweep)[: draws * len(sweep.strategies)]
     t = {"runs": len(jobs), "sim": 0.0, "wall": 0.0, "step": 0.0}
@@ -230,7 +243,7 @@ def jam_floor(draws: int, free_step_s: float, speedup: float) -> None:
     for job in jobs:
         with warnings.catch_warnings():  # (the sweep's own validation shows them once)
             warnings.simplefilter("ignore", ScrewConstraintWarning)
-            scenario = load_scenario(job.scenario or sweep.scenario, list(job.overrides))
+            scenario = load_scenario(job.scenario or sweep.scenario, [*job.overrides, *extra])
         try:
             s = run_scenario(scenario).summary
         except Exception as exc:  # a failing run is counted, its time left out
@@ -271,16 +284,21 @@ def main() -> None:
         help="take this 2-core speed-up instead of measuring it (skips the scaling and the two "
         "runs at once)",
     )
+    parser.add_argument(
+        "--smoke", action="store_true", help="100 steps a timing, 1 mm runs, --jam 1: seconds"
+    )
     args = parser.parse_args()
+    depth = SMOKE if args.smoke else TWELVE_MM
+    steps, jam = (100, 1) if args.smoke else (args.steps, args.jam)
     if args.speedup is None:
-        speedup = scaling(args.steps)["pressed on the wall"]
-        runs_at_once()
+        speedup = scaling(steps)["pressed on the wall"]
+        runs_at_once(depth)
     else:
         speedup = args.speedup
-    free_step_s = ceiling(args.steps)
+    free_step_s = ceiling(steps)
     floors(args.results, free_step_s, speedup)
-    if args.jam:
-        jam_floor(args.jam, free_step_s, speedup)
+    if jam:
+        jam_floor(jam, free_step_s, speedup, SMOKE if args.smoke else ())
 
 
 if __name__ == "__main__":

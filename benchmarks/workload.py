@@ -8,9 +8,15 @@ ratio to the variant with every computation left out. The variants put back, one
 the static bodies' kinematics (MuJoCo's sleep filter off), the collision bits that match
 nothing, the arm's table test every step, the sensors in every step, the switched-off pairs'
 tests on their peg side (`cell.stages`: only the fixture side parked). The results are the same
-in all of them (scripts/check_identical.py); only the time moves.
+in all of them (tools/check_identical.py); only the time moves.
 
-Run: python scripts/bench_workload.py [--rounds 5] [--depth-mm 12]
+Run: python benchmarks/workload.py [--rounds 5] [--depth-mm 12]
+     python benchmarks/workload.py --smoke   (one round 1 mm deep: seconds)
+
+The variants put the computations back by patching the cell's internals (`mock.patch`): no
+scenario key switches them (`run.prune_pairs` is the one switch a run has, measured by
+benchmarks/run.py), since each is bit-identical and only slower; a renamed internal fails
+this benchmark's smoke test (tests/test_benchmarks.py).
 """
 
 from __future__ import annotations
@@ -73,7 +79,10 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--rounds", type=int, default=5)
     parser.add_argument("--depth-mm", type=float, default=12.0)
+    parser.add_argument("--smoke", action="store_true", help="one round 1 mm deep")
     args = parser.parse_args()
+    if args.smoke:
+        args.rounds, args.depth_mm = 1, 1.0
     depth = [f"run.depth_mm={args.depth_mm:g}", f"run.window_mm=[0,{args.depth_mm:g}]"]
     best = {(run, v): (0.0, 0.0) for run in RUNS for v in VARIANTS}
     for _ in range(args.rounds):

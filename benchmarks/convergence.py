@@ -8,14 +8,17 @@ default against its most refined setting: the change of R'_Fz (pp), of the linea
 of the chamfer-crossing peak |F| (%), and whether that is within the limits (0.3 pp, 2 %, 15 %),
 all measured in this run. `--json FILE` writes every setting's numbers and the verdicts.
 
-Run: python scripts/bench_convergence.py [--seeds 6] [--workers 2] [--json conv.json]
-     python scripts/bench_convergence.py --device "tip mesh facets (256)"
+Run: python benchmarks/convergence.py [--seeds 6] [--workers 2] [--json conv.json]
+     python benchmarks/convergence.py --device "tip mesh facets (256)"
 (about 10 min on 2 cores with 6 seeds)
+     python benchmarks/convergence.py --smoke   (one seed, the impratio device (or the
+         `--device`s), 2 mm deep: seconds)
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import tempfile
 import time
@@ -34,6 +37,8 @@ from screwbench.studies.convergence import (
 from screwbench.studies.jobs import run_jobs
 
 SCENARIO = Path(__file__).resolve().parents[1] / "scenarios" / "table5.yaml"
+SMOKE = ("run.depth_mm=2", "run.window_mm=[0,2]")  # the runs of --smoke
+SMOKE_DEVICE = "friction regularisation: impratio (10)"
 
 
 def main() -> None:
@@ -55,17 +60,26 @@ def main() -> None:
         metavar="NAME",
         help="only this device (repeatable; default every one): " + "; ".join(DEVICES),
     )
+    parser.add_argument("--smoke", action="store_true", help="one seed, one device, 2 mm deep")
     args = parser.parse_args()
     start = time.perf_counter()
+    if args.smoke:
+        args.seeds = 1
+        jobs = [
+            dataclasses.replace(job, overrides=(*job.overrides, *SMOKE))
+            for job in convergence_jobs(1, args.device or [SMOKE_DEVICE], args.draws)
+        ]
+    else:
+        jobs = convergence_jobs(args.seeds, args.device, args.draws)
     with tempfile.TemporaryDirectory() as tmp:
         rows = run_jobs(
             SCENARIO,
-            convergence_jobs(args.seeds, args.device, args.draws),
+            jobs,
             Path(tmp) / "sweep",
             workers=args.workers,
             writers=None,
         )
-    measured, verdict = measure(rows), None
+    measured = measure(rows)
     verdict = verdicts(measured)
     print(f"{args.draws}, {args.seeds} drawn repeats; R'_Fz (%) at r/h 1 / 2, linear F_z (N), "
           "chamfer peak |F| (N), deepest penetration (um), wall s per run")  # fmt: skip

@@ -10,13 +10,18 @@
    (mean +- t(n - 1) sd sqrt(1 + 1 / n): the draws' mean and sd are estimates from n runs)?
 3. With `--goal`: a four-key fit from four logs (linear, r/h 0.6, 1, 2) of the first set, timed.
 
-    python scripts/bench_calibrate.py [--sets 3] [--repeats 8] [--depth-mm 16] [--step-ms 0.25]
+    python benchmarks/calibrate.py [--sets 3] [--repeats 8] [--depth-mm 16] [--step-ms 0.25]
         [--goal] [--out DIR]
+    python benchmarks/calibrate.py --smoke   (one set and the goal from 2 mm logs at 0.5 ms,
+        which end before contact: the z force bias alone fitted, at most one evaluation a
+        stage, 2 held-out draws, in a temporary folder; the numbers mean nothing, the path is
+        the benchmark's)
 """
 
 from __future__ import annotations
 
 import argparse
+import tempfile
 import time
 from pathlib import Path
 from typing import Any, cast
@@ -39,6 +44,7 @@ SETS = (  # friction, tilt deg, azimuth deg, z force bias N: inside Table 5's dr
 KEYS = ("cell.friction", "misalignment.hole_tilt_deg", "misalignment.hole_tilt_azimuth_deg")
 BIAS = "sensor.bias_n[2]"
 LINEAR = ["controller.strategy=linear"]
+SMOKE_DEPTH_MM = 2.0
 # Every run of the validation (the logs, the fits, the predictions) steps at 0.25 ms: at the
 # scenario's 0.5 ms the screw runs of these cells leave the model's validity (`sim.validity`,
 # measured: the r/h 2 logs of sets 0 and 2 press 23 and 36 um into the 20 um clearance's wall,
@@ -74,14 +80,24 @@ def numerics(step_ms: float) -> list[str]:
     return [f"run.timestep_ms={step_ms}", f"run.mouth_timestep_ms={min(step_ms, 0.125)}"]
 
 
-def fit(logs: list[Path], out: Path, step_ms: float = STEP_MS) -> tuple[Calibration, float]:
+def fit(
+    logs: list[Path],
+    out: Path,
+    step_ms: float = STEP_MS,
+    *,
+    keys: tuple[str, ...] = (*KEYS, BIAS),
+    max_evaluations: int = 25,
+) -> tuple[Calibration, float]:
+    """Fit `keys` to `logs` into `out` (calibration.json, calibrated.yaml); the fit and its
+    wall time (s)."""
     started = time.perf_counter()
     cal = calibrate(
         SCENARIO,
         logs,
-        fit=[*KEYS, BIAS],
+        fit=list(keys),
         fixed=numerics(step_ms),
         out=out,
+        max_evaluations=max_evaluations,
         progress=lambda line: None,
     )
     write_calibration(cal, out)
@@ -101,8 +117,11 @@ def validate(
     depth_mm: float,
     repeats: int,
     step_ms: float = STEP_MS,
+    keys: tuple[str, ...] = (*KEYS, BIAS),
+    max_evaluations: int = 25,
 ) -> dict[str, object]:
-    """One hidden set: its logs, the fit, the held-out prediction (module docstring, 1-2)."""
+    """One hidden set: its logs, the fit of `keys`, the held-out prediction (module docstring,
+    1-2)."""
     window = (depth_mm - 6.0, depth_mm)
     cell = hidden_cell(values, depth_mm, step_ms)
     logs = [
@@ -110,8 +129,7 @@ def validate(
         synthesize_log(SCENARIO, folder / "screw1.csv", cell + screw(1), seed=10 * s + 2),
     ]
     held_out = synthesize_log(SCENARIO, folder / "screw2.csv", cell + screw(2), seed=10 * s + 3)
-    cal, wall = fit(logs, folder / "fit", step_ms)
-    keys = fitted_keys(cal, values)  # the hidden sets give the first four keys
+    cal, wall = fit(logs, folder / "fit", step_ms, keys=keys, max_evaluations=max_evaluations)
     log = read_log(held_out)
     measured = mean_fz(log.wrench[:, 2], log.depth_mm, window)
     predicted: list[float] = []
@@ -136,7 +154,7 @@ def validate(
     n = len(predicted)
     band = float(stats.t.ppf(0.975, n - 1)) * sd * np.sqrt(1.0 + 1.0 / n)
     return {
-        "keys": keys,
+        "keys": fitted_keys(cal, values),
         "runs": cal.evaluations,
         "iterations": cal.iterations,
         "refreshes": cal.refreshes,
@@ -159,16 +177,32 @@ def main() -> None:
     parser.add_argument("--depth-mm", type=float, default=16.0, help="insertion depth of the logs")
     parser.add_argument("--goal", action="store_true", help="also the timed four-log fit")
     parser.add_argument("--step-ms", type=float, default=STEP_MS, help="MuJoCo step, ms")
-    parser.add_argument("--out", type=Path, default=Path("runs/bench_calibrate"))
+    parser.add_argument("--out", type=Path, help="output folder (default runs/bench_calibrate)")
+    parser.add_argument("--smoke", action="store_true", help="a seconds-long run of every step")
     args = parser.parse_args()
+    if args.smoke:
+        with tempfile.TemporaryDirectory() as tmp:
+            smoke = dict(sets=1, repeats=2, depth_mm=SMOKE_DEPTH_MM, step_ms=0.5, goal=True)
+            benchmark(argparse.Namespace(**{**vars(args), **smoke, "out": args.out or Path(tmp)}))
+        return
+    benchmark(args)
+
+
+def benchmark(args: argparse.Namespace) -> None:
+    """The validation of `args.sets` hidden sets, and the goal with `args.goal`; with
+    `args.smoke`, the bias alone (its logs end before contact) at most one evaluation a stage."""
+    out = args.out or Path("runs/bench_calibrate")
+    keys, evaluations = ((BIAS,), 1) if args.smoke else ((*KEYS, BIAS), 25)
     for s, values in enumerate(SETS[: args.sets]):
         result = validate(
             values,
             s,
-            args.out / f"set{s}",
+            out / f"set{s}",
             depth_mm=args.depth_mm,
             repeats=args.repeats,
             step_ms=args.step_ms,
+            keys=keys,
+            max_evaluations=evaluations,
         )
         print(
             f"set {s}: hidden {values}; {result['runs']} runs, {result['iterations']} "
@@ -189,12 +223,12 @@ def main() -> None:
             print(f"  a held-out draw outside the model's validity (left out): {reason}")
     if args.goal:
         cell = hidden_cell(SETS[0], args.depth_mm, args.step_ms)
-        folder = args.out / "goal"
+        folder = out / "goal"
         logs = [
             synthesize_log(SCENARIO, folder / f"log{i}.csv", cell + strategy, seed=100 + i)
             for i, strategy in enumerate([LINEAR, screw(0.6), screw(1), screw(2)])
         ]
-        cal, wall = fit(logs, folder / "fit", args.step_ms)
+        cal, wall = fit(logs, folder / "fit", args.step_ms, keys=keys, max_evaluations=evaluations)
         print(
             f"goal: {len(cal.keys)} keys from {len(logs)} logs: {wall:.0f} s, "
             f"{cal.evaluations} runs, {cal.iterations} iterations ({cal.refreshes} "
@@ -204,10 +238,12 @@ def main() -> None:
 
 
 def fitted_keys(cal: Calibration, values: tuple[float, ...]) -> list[tuple[Any, ...]]:
-    """(name, hidden, fitted, interval, determined) of the keys the hidden set gives."""
+    """(name, hidden, fitted, interval, determined) of the fitted keys the hidden set gives."""
+    hidden = dict(zip((*KEYS, BIAS), values, strict=True))
     return [
-        (key.name, values[i], float(cal.values[i]), cal.interval(i), cal.determined[i])
-        for i, key in enumerate(cal.keys[: len(values)])
+        (key.name, hidden[key.name], float(cal.values[i]), cal.interval(i), cal.determined[i])
+        for i, key in enumerate(cal.keys)
+        if key.name in hidden
     ]
 
 

@@ -10,8 +10,8 @@ valid in both); per setting R'_Fz, the summed `wall_time_s` (the jobs interleave
 setting sees the same machine load; ratios are of one run) and the MuJoCo steps taken (the
 cost without the machine's noise: periods stepped again included).
 
-Run: python scripts/bench_error_control.py [--seeds 40,41,42,43,44,45,46,47] [--case tight]
-     python scripts/bench_error_control.py --smoke   (one short run per setting, seconds)
+Run: python benchmarks/error_control.py [--seeds 40,41,42,43,44,45,46,47] [--case tight]
+     python benchmarks/error_control.py --smoke   (one short run per setting, seconds)
 """
 
 from __future__ import annotations
@@ -19,6 +19,8 @@ from __future__ import annotations
 import argparse
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
+
+from screwbench import load_scenario, run_scenario
 
 SCENARIO = Path(__file__).resolve().parents[1] / "scenarios" / "table5.yaml"
 TIGHT = ["cell.peg_diameter_mm=29.98", "cell.friction=0.25", "controller.insertion_speed_mm_s=1.5"]
@@ -39,12 +41,10 @@ SETTINGS = {
     "reference 0.125 ms": [*FIXED, "run.timestep_ms=0.125"],
 }
 REFERENCE = "reference 0.125 ms"
-SMOKE = ["run.depth_mm=2", "run.window_mm=[0,2]"]
+SMOKE = ["run.depth_mm=2", "run.window_mm=[0,2]"]  # the runs of --smoke
 
 
 def _one(overrides: list[str]) -> dict:
-    from screwbench import load_scenario, run_scenario
-
     s = run_scenario(load_scenario(SCENARIO, overrides)).summary
     keys = ("status", "valid", "max_penetration_mm", "mean_fz_window_n", "wall_time_s", "mj_steps")
     return {k: s.get(k) for k in (*keys, "refined_periods", "unresolved_periods")}
@@ -89,7 +89,8 @@ def main() -> None:
                 mine = [results[(case, variant, setting, s)]["mean_fz_window_n"] for s in both]
                 theirs = [ref[s]["mean_fz_window_n"] for s in both]
                 fz[variant] = mine
-                dev = 100 * (_mean(mine) / _mean(theirs) - 1) if mine and _mean(theirs) else None
+                mean, ref_mean = _mean(mine), _mean(theirs)
+                dev = 100 * (mean / ref_mean - 1) if mean is not None and ref_mean else None
                 wall += sum(r["wall_time_s"] for _, r in rows)
                 steps += sum(r["mj_steps"] or 0 for _, r in rows)
                 pen = max(1e3 * (r["max_penetration_mm"] or 0) for _, r in rows)
