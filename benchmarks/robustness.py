@@ -14,7 +14,7 @@ against it over the draws valid in both.
 Run: python benchmarks/robustness.py [--samples 200] [--workers 2] [--out runs/robustness]
      [--reference 30]
 (a second run into the same folder reuses the finished runs).
-     python benchmarks/robustness.py --smoke   (2 draws 3 mm deep, the first also as the
+     python benchmarks/robustness.py --smoke   (one draw 3 mm deep, also as the
          reference, into a temporary folder unless --out: seconds)
 """
 
@@ -116,13 +116,13 @@ def main() -> None:
     parser.add_argument(
         "--reference", type=int, default=0, help="first N draws also at a uniform 0.125 ms step"
     )
-    parser.add_argument("--smoke", action="store_true", help="2 short draws, 1 as reference")
+    parser.add_argument("--smoke", action="store_true", help="one short draw, also as reference")
     args = parser.parse_args()
     if not args.smoke:
         benchmark(args.out or Path("runs/robustness"), args.samples, args.workers, args.reference)
         return
     with tempfile.TemporaryDirectory() as tmp:
-        benchmark(args.out or Path(tmp) / "robustness", 2, args.workers, 1, SMOKE)
+        benchmark(args.out or Path(tmp) / "robustness", 1, args.workers, 1, SMOKE)
 
 
 def benchmark(

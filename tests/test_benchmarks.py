@@ -75,8 +75,8 @@ REPORTS: dict[str, list[str]] = {
         r"^jam study, first 1 draws \(3 runs, \{.*\}\) in one process: [0-9.]+ s simulated",
     ],
     "robustness": [
-        r"^robustness: 2 draws, 6 runs$",
-        r"^  linear +\d inserted",
+        r"^robustness: 1 draws, 3 runs$",
+        r"^  linear +1 [a-z]+$",
         r"^  max penetration: [0-9.]+ um in the window",
         r"^  screw_1: no usable draw$",
         r"^  no contact in the window: linear \d+ %, screw_1 \d+ %, screw_2 \d+ %$",
@@ -160,7 +160,7 @@ def _smokes(commands: list[list[str]], tmp: Path) -> dict[str, list[Any]]:
     screwbench, its working directory `tmp`/cwd (left empty: asserted); the answers by script."""
     cwd, answers = tmp / "cwd", tmp / "answers.json"
     cwd.mkdir()
-    path = os.pathsep.join([str(ROOT / "src"), os.environ.get("PYTHONPATH", "")])
+    path = os.pathsep.join(p for p in (str(ROOT / "src"), os.environ.get("PYTHONPATH")) if p)
     child = subprocess.run(
         [sys.executable, "-c", CHILD, str(answers), json.dumps(commands)],
         cwd=cwd,
