@@ -1,10 +1,12 @@
 """Every benchmark in benchmarks/ and the worked example in examples/ run end to end in their
-`--smoke` mode (short runs, every loop once): exit 0, the lines each one reports printed,
-nothing written outside a temporary folder. A benchmark that calls a renamed function or
-patches an internal that moved (benchmarks/workload.py, benchmarks/run.py) fails here.
+`--smoke` mode (short runs, every loop once), and the probes of tools/ on a 1 mm run: exit 0,
+the lines each one reports printed, nothing written outside a temporary folder. A script that
+calls a renamed function or patches an internal that moved (benchmarks/workload.py,
+benchmarks/run.py, tools/profile_run.py, tools/probe_contact_dropout.py) fails here.
 
 One interpreter runs the smokes one after another, each as `python SCRIPT --smoke` would
-(runpy, as __main__; their process pools fork from it): the simulation stack is imported once,
+(runpy, as __main__; their process pools fork from it; the probes last, as they patch for
+the rest of the process what they time or watch): the simulation stack is imported once,
 not once a script (1.5-2 s each on 2 cores). The calibration benchmark's smoke (two fits of
 some 80 runs, 25-30 s of CPU) is `slow`; the worked example runs the same fit on one log."""
 
@@ -116,6 +118,31 @@ REPORTS: dict[str, list[str]] = {
         ),
     ],
 }
+ONE_MM = ["run.depth_mm=1", "run.window_mm=[0,1]"]
+# tool: (its arguments, the lines it prints)
+TOOLS: dict[str, tuple[list[str], list[str]]] = {
+    "profile_run": (
+        ONE_MM,
+        [
+            r"^table5\.yaml run\.depth_mm=1 run\.window_mm=\[0,1\]: \w+, [0-9.]+ s simulated",
+            r"^  mouth +\d+ steps +[0-9.]+ us/step  narrow phase +[0-9.]+ us/step",
+            *(
+                rf"^  {re.escape(part)} +[0-9.]+ s +[0-9.]+ us/call +[0-9.]+ us/period$"
+                for part in (
+                    "an error-controlled period (steps, checks)",
+                    "stage update and pair selection",
+                    "Eq. 41/42 and the Jacobian solve",
+                    "the sensor model",
+                    "the whole loop",
+                )
+            ),
+        ],
+    ),
+    "probe_contact_dropout": (
+        ONE_MM,
+        [r"^linear_00010: \w+, deepest [0-9.]+ um at [0-9.]+ mm$"],
+    ),
+}
 EXAMPLE_REPORT = [
     r"^1 log, 1 key: at most \d+ runs",
     r"^sensor\.bias_n\[2\] +0\.5 +[0-9.]+ [0-9.]+-[0-9.]+$",
@@ -123,13 +150,13 @@ EXAMPLE_REPORT = [
 ]
 
 
-# Runs each (script, args) as `python SCRIPT --smoke ARGS` would, one after another; writes
+# Runs each [script, *args] as `python SCRIPT ARGS` would, one after another; writes
 # {script: [exit code, stdout, stderr, seconds]} to the file named by its first argument.
 CHILD = """
 import contextlib, io, json, runpy, sys, time, traceback
 answers, into, commands = {}, sys.argv[1], json.loads(sys.argv[2])
 for script, *args in commands:
-    sys.argv = [script, "--smoke", *args]
+    sys.argv = [script, *args]
     out, err, code, start = io.StringIO(), io.StringIO(), None, time.perf_counter()
     with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
         try:
@@ -156,7 +183,7 @@ def _sweep_folder(folder: Path) -> Path:
 
 
 def _smokes(commands: list[list[str]], tmp: Path) -> dict[str, list[Any]]:
-    """Each command's (script, args) smoke in one child interpreter with this tree's
+    """Each command ([script, *args]) in one child interpreter with this tree's
     screwbench, its working directory `tmp`/cwd (left empty: asserted); the answers by script."""
     cwd, answers = tmp / "cwd", tmp / "answers.json"
     cwd.mkdir()
@@ -177,24 +204,26 @@ def _smokes(commands: list[list[str]], tmp: Path) -> dict[str, list[Any]]:
 def _check(answer: list[Any], patterns: list[str], name: str) -> None:
     """Exit 0 (or no exit) and one line matching each of `patterns`."""
     code, out, err, _ = answer
-    assert code in (0, None), f"{name} --smoke: exit {code}\n{err}"
+    assert code in (0, None), f"{name}: exit {code}\n{err}"
     for pattern in patterns:
         assert re.search(pattern, out, re.MULTILINE), f"{name}: no line {pattern!r} in\n{out}"
 
 
 @pytest.fixture(scope="module")
 def smokes(tmp_path_factory) -> dict[str, list[Any]]:
-    """The smokes of every benchmark but the `SLOW` ones, and the worked example's."""
+    """The smokes of every benchmark but the `SLOW` ones, the worked example's, the tools'."""
     tmp = tmp_path_factory.mktemp("smokes")
     names = [n for n in BENCHMARKS if n not in SLOW and n not in LAST]
     names += [n for n in LAST if n in BENCHMARKS]
     sweep = str(_sweep_folder(tmp / "sweep"))
     commands = [
-        [str(ROOT / "examples" / "calibrate_example.py")],
+        [str(ROOT / "examples" / "calibrate_example.py"), "--smoke"],
         *(
-            [str(ROOT / "benchmarks" / f"{n}.py"), *(["--results", sweep] if n == "floor" else [])]
+            [str(ROOT / "benchmarks" / f"{n}.py"), "--smoke"]
+            + (["--results", sweep] if n == "floor" else [])
             for n in names
         ),
+        *([str(ROOT / "tools" / f"{n}.py"), *args] for n, (args, _) in TOOLS.items()),
     ]
     answers = _smokes(commands, tmp)
     return {Path(script).stem: answer for script, answer in answers.items()}
@@ -214,8 +243,13 @@ def test_worked_example_smoke(smokes):
     _check(smokes["calibrate_example"], EXAMPLE_REPORT, "calibrate_example")
 
 
+@pytest.mark.parametrize("name", sorted(TOOLS))
+def test_tool_on_a_short_run(name, smokes):
+    _check(smokes[name], TOOLS[name][1], name)
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("name", sorted(SLOW))
 def test_slow_benchmark_smoke(name, tmp_path):
-    answers = _smokes([[str(ROOT / "benchmarks" / f"{name}.py")]], tmp_path)
+    answers = _smokes([[str(ROOT / "benchmarks" / f"{name}.py"), "--smoke"]], tmp_path)
     _check(answers[str(ROOT / "benchmarks" / f"{name}.py")], REPORTS[name], name)

@@ -21,6 +21,7 @@ import mujoco
 import numpy as np
 
 import screwbench.cell.handle as handle
+import screwbench.cell.sensor as sensor
 import screwbench.cell.stepping as stepping
 import screwbench.sim.insertion as insertion
 from screwbench import load_scenario, run_scenario
@@ -32,12 +33,15 @@ STAGES = {
     (False, True, False): "side (capsule)",
     (False, False, True): "side (cylinder)",
 }
+# (a part never called in a run is not printed: `_mj_step` and `_step_pruned` run without the
+# error control, `run.error_control=false`; with it, `_step_controlled`)
 PARTS = [
     (stepping.Stepper, "_mj_step", "MuJoCo steps"),
     (stepping.Stepper, "_step_pruned", "a pruned period (steps, checks, repeats)"),
+    (stepping.Stepper, "_step_controlled", "an error-controlled period (steps, checks)"),
     (handle.Cell, "stage_contacts", "stage update and pair selection"),
     (insertion._Loop, "_next_set_point", "Eq. 41/42 and the Jacobian solve"),
-    (stepping.Stepper, "wrench", "the sensor model"),
+    (sensor.WrenchReader, "read_floats", "the sensor model"),
     (insertion._Loop, "run", "the whole loop"),
 ]
 
