@@ -15,7 +15,7 @@
     python benchmarks/calibrate.py --smoke   (one set and the goal from 2 mm logs at 0.5 ms,
         which end before contact: the z force bias alone fitted, at most one evaluation a
         stage, 2 held-out draws, in a temporary folder; the numbers mean nothing, the path is
-        the benchmark's)
+        the benchmark's; some 80 runs: 20 s on 2 quiet cores, 70 s on busy ones)
 """
 
 from __future__ import annotations
@@ -178,7 +178,7 @@ def main() -> None:
     parser.add_argument("--goal", action="store_true", help="also the timed four-log fit")
     parser.add_argument("--step-ms", type=float, default=STEP_MS, help="MuJoCo step, ms")
     parser.add_argument("--out", type=Path, help="output folder (default runs/bench_calibrate)")
-    parser.add_argument("--smoke", action="store_true", help="a seconds-long run of every step")
+    parser.add_argument("--smoke", action="store_true", help="every step, short (20-70 s)")
     args = parser.parse_args()
     if args.smoke:
         with tempfile.TemporaryDirectory() as tmp:
