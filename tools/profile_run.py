@@ -5,8 +5,8 @@ Prints, for one run of SCENARIO (default scenarios/table5.yaml) with KEY=VALUE o
 each stage (approach, mouth, side) the MuJoCo steps, us per step and per narrow phase, and the
 wall time; then the loop's parts in us per call and per control period.
 
-Run: python scripts/profile_run.py [SCENARIO] [KEY=VALUE ...]
-e.g. python scripts/profile_run.py scenarios/table5.yaml run.prune_pairs=false
+Run: python tools/profile_run.py [SCENARIO] [KEY=VALUE ...]
+e.g. python tools/profile_run.py scenarios/table5.yaml run.prune_pairs=false
 """
 
 from __future__ import annotations
@@ -21,6 +21,7 @@ import mujoco
 import numpy as np
 
 import screwbench.cell.run_state as run_state
+import screwbench.cell.sensor as sensor
 import screwbench.cell.stepping as stepping
 import screwbench.sim.insertion as insertion
 from screwbench import load_scenario, run_scenario
@@ -32,12 +33,15 @@ STAGES = {
     (False, True, False): "side (capsule)",
     (False, False, True): "side (cylinder)",
 }
+# (a part never called in a run is not printed: `_mj_step` and `_step_pruned` run without the
+# error control, `run.error_control=false`; with it, `_step_controlled`)
 PARTS = [
     (stepping.Stepper, "_mj_step", "MuJoCo steps"),
     (stepping.Stepper, "_step_pruned", "a pruned period (steps, checks, repeats)"),
+    (stepping.Stepper, "_step_controlled", "an error-controlled period (steps, checks)"),
     (run_state.RunState, "stage_contacts", "stage update and pair selection"),
     (insertion._Loop, "_next_set_point", "Eq. 41/42 and the Jacobian solve"),
-    (stepping.Stepper, "wrench", "the sensor model"),
+    (sensor.WrenchReader, "read_floats", "the sensor model"),
     (insertion._Loop, "run", "the whole loop"),
 ]
 
@@ -64,7 +68,7 @@ def main() -> None:
 
     def staged_advance(self):
         d, stages = self.data, self.run.stages
-        name = STAGES.get(stages.active if stages else None, "no stages")
+        name = STAGES.get(stages.active, "no stages") if stages else "no stages"
         before = (d.timer[T.mjTIMER_STEP].duration, d.timer[T.mjTIMER_COL_NARROW].duration)
         steps = d.timer[T.mjTIMER_STEP].number
         out = advance(self)
@@ -75,7 +79,7 @@ def main() -> None:
         ]
         return out
 
-    stepping.Stepper.advance = staged_advance
+    stepping.Stepper.advance = staged_advance  # type: ignore[method-assign]  # (this process)
     for owner, name, label in PARTS:
         f = getattr(owner, name)
 
