@@ -101,7 +101,9 @@ def dump(out: Path, only: list[str]) -> None:
         scenario, overrides = CASES[name]
         result = run_scenario(load_scenario(ROOT / "scenarios" / scenario, overrides))
         tables[name] = result.table
-        summaries[name] = _numbers(result.summary)
+        summary = result.summary
+        tree = summary.to_json_dict() if hasattr(summary, "to_json_dict") else summary
+        summaries[name] = _numbers(tree)
     np.savez(out.with_suffix(".npz"), **tables)
     out.with_suffix(".json").write_text(json.dumps(summaries, default=repr))
 

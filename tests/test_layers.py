@@ -12,7 +12,7 @@ SRC = Path(__file__).resolve().parents[1] / "src"
 # Bottom to top, as docs/architecture.md draws them: a module belongs to the first entry that
 # is its name or a package above it.
 LAYERS = [
-    ["screwbench.errors", "screwbench.version"],
+    ["screwbench.errors", "screwbench.version", "screwbench.json_types"],
     ["screwbench.units", "screwbench.registry"],
     ["screwbench.theory", "screwbench.paper", "screwbench.planner", "screwbench.jamming_diagram",
      "screwbench.iso286"],

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING
 
 from screwbench.cli.parser import (
     add_recording,
@@ -16,6 +16,10 @@ from screwbench.cli.parser import (
 )
 from screwbench.cli.progress import Throttle, progress_bar
 from screwbench.errors import ConfigError
+
+if TYPE_CHECKING:
+    from screwbench.scenario import Scenario
+    from screwbench.sim.summary import RunSummary
 
 
 def run(args: argparse.Namespace) -> int:
@@ -49,24 +53,25 @@ def run(args: argparse.Namespace) -> int:
         bar.close()
     files = write_run(result, out, writers)
     s = result.summary
-    print(f"{scenario.name}: {s['status']} ({s['reason']}); {result_line(scenario, s)}")
+    print(f"{scenario.name}: {s.status} ({s.reason}); {result_line(scenario, s)}")
     print(f"  outputs in {out}/: {', '.join(files)}")
-    for reason in s["invalid_reasons"]:
+    for reason in s.invalid_reasons:
         print(f"screwbench: warning: not a valid result: {reason}", file=sys.stderr)
-    for warning in s["warnings"][len(s["invalid_reasons"]) :]:
+    for warning in s.warnings[len(s.invalid_reasons) :]:
         print(f"screwbench: warning: {warning}", file=sys.stderr)
-    return 1 if s["status"] == "aborted" else 0
+    return 1 if s.status == "aborted" else 0
 
 
-def result_line(scenario, summary: dict[str, Any]) -> str:
+def result_line(scenario: Scenario, summary: RunSummary) -> str:
     """The numbers `run` prints for a run (`Experiment.result_line`); a run that ended before
     its measurement window (aborted, jammed) measured nothing, and says so, after its status
     and reason (not "mean F_z in 22-28 mm = - N")."""
     from screwbench.experiments import experiment_of
+    from screwbench.sim.summary import InsertionSummary
 
-    if summary.get("window_samples", 1) == 0:
+    if isinstance(summary, InsertionSummary) and summary.window_samples == 0:
         lo, hi = scenario.run.window_mm
-        depth = summary.get("depth_reached_mm")
+        depth = summary.depth_reached_mm
         reached = f"depth {depth:.2f} mm, " if depth is not None else ""
         return f"{reached}no window reached ({lo:g}-{hi:g} mm): nothing measured"
     return experiment_of(scenario).result_line(scenario, summary)

@@ -71,6 +71,7 @@ def _print_plan(result, as_json: bool) -> int:
 
 def jamming_diagram(args: argparse.Namespace) -> int:
     from screwbench.jamming_diagram import diagram_data, plot_diagram
+    from screwbench.sim.summary import InsertionSummary
     from screwbench.studies.compare import load_run
 
     for name in ("mu", "depth_mm", "radius_mm"):
@@ -84,17 +85,18 @@ def jamming_diagram(args: argparse.Namespace) -> int:
     check_folder(out, "jamming_diagram")
     points = []
     for run in args.runs or []:
-        point = load_run(Path(run)).summary.get("jamming_point")
+        summary = load_run(Path(run)).summary
+        point = summary.jamming_point if isinstance(summary, InsertionSummary) else None
         if point is None:
             raise ScrewbenchError(f"{run}: the run never reached its depth window (no point)")
-        depth = point["depth_from_mouth_mm"]
+        depth = point.depth_from_mouth_mm
         if abs(depth - args.depth_mm) > 0.1 * args.depth_mm:
             print(
                 f"screwbench: warning: {run}: measured at l = {depth:.1f} mm below the mouth; "
                 f"the diagram is for l = {args.depth_mm:g} mm (--depth-mm), not that run's",
                 file=sys.stderr,
             )
-        points.append((Path(run).name, point["fx_over_fz"], point["my_over_rfz"]))
+        points.append((Path(run).name, point.fx_over_fz, point.my_over_rfz))
     data = diagram_data(args.mu, args.depth_mm * 1e-3, args.radius_mm * 1e-3, args.r_over_h)
     claim_folder(out, "jamming_diagram")
     plot_diagram(data, out / "jamming_diagram.png", points)

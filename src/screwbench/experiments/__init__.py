@@ -21,6 +21,7 @@ from screwbench.provenance import fingerprint, versions
 from screwbench.registry import Registry
 from screwbench.scenario.model import Scenario
 from screwbench.sim.result import RunResult
+from screwbench.sim.summary import RunChecks
 
 EXPERIMENTS: Registry[Experiment] = Registry("experiment", "experiment")
 EXPERIMENTS.add("clearance", Clearance())
@@ -58,15 +59,16 @@ def run_scenario(scenario: Scenario, progress: Progress | None = None) -> RunRes
     with mujoco_warnings_kept() as mujoco_warnings:
         result = experiment.run(scenario, progress)
     warnings, invalid = experiment.validity(result)
-    result.summary.update(
-        mujoco_warnings=mujoco_warnings,
+    checks = RunChecks(
+        mujoco_warnings=tuple(mujoco_warnings),
         valid=not invalid,
-        warnings=invalid + warnings,
-        invalid_reasons=invalid,
-        notes=list(scenario.notes),
+        warnings=tuple(invalid + warnings),
+        invalid_reasons=tuple(invalid),
+        notes=tuple(scenario.notes),
         fingerprint=fingerprint(scenario),
         versions=versions(),
     )
+    result.summary = result.summary.with_checks(checks)
     return result
 
 

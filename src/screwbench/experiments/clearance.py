@@ -8,8 +8,8 @@ The screw's pitch refers to the peg's own radius (the surface that slides on the
 from __future__ import annotations
 
 import re
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
@@ -18,17 +18,21 @@ from screwbench.control import is_reference, key_label
 from screwbench.control.strategies import StrategyKey
 from screwbench.experiments import insertion_setup
 from screwbench.experiments.base import (
+    ComparisonRow,
     Experiment,
     Progress,
+    fz_ratio,
+    insertion_summary,
     key_r_over_h,
     mean_of,
+    number,
     paired_by_seed,
     run_speed,
     run_strategy,
     strategy_order,
-    summary_number,
 )
 from screwbench.experiments.insertion_setup import run_insertion_scenario
+from screwbench.json_types import JsonValue, as_float
 from screwbench.outputs.plots import (
     RatioFigure,
     RatioSeries,
@@ -42,6 +46,7 @@ from screwbench.outputs.plots import (
 from screwbench.outputs.timeseries import read_table
 from screwbench.scenario.model import Scenario
 from screwbench.sim.result import RunResult
+from screwbench.sim.summary import InsertionSummary, RunSummary
 
 RATIO = "R'_Fz %"
 
@@ -67,15 +72,16 @@ class Clearance(Experiment):
         )
         return ["fz_vs_depth.png"]
 
-    def result_line(self, scenario: Scenario, summary: dict[str, Any]) -> str:
+    def result_line(self, scenario: Scenario, summary: RunSummary) -> str:
         lo, hi = scenario.run.window_mm
+        s = insertion_summary(summary)
         return (
-            f"depth {summary['depth_reached_mm']:.2f} mm, mean F_z in {lo:g}-{hi:g} mm = "
-            f"{summary_number(summary, 'mean_fz_window_n', '.3f')} N, "
-            f"{summary['realtime_factor']:.1f}x realtime"
+            f"depth {number(s.depth_reached_mm, '.2f')} mm, mean F_z in {lo:g}-{hi:g} mm = "
+            f"{number(s.mean_fz_window_n, '.3f')} N, "
+            f"{number(s.realtime_factor, '.1f')}x realtime"
         )
 
-    def comparison_rows(self, summaries: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    def comparison_rows(self, summaries: Sequence[RunSummary]) -> list[ComparisonRow]:
         """One row per (speed, strategy with its parameters): mean F_z, R'_Fz, theory,
         difference, paper.
 
@@ -85,9 +91,9 @@ class Clearance(Experiment):
         without window means never enters a ratio; a row without a ratio says why in `note`
         ("n/a (no contact in the window ...)").
         """
-        groups: dict[tuple[float, StrategyKey], list[dict[str, Any]]] = {}
+        groups: dict[tuple[float, StrategyKey], list[InsertionSummary]] = {}
         for s in summaries:
-            groups.setdefault((run_speed(s), run_strategy(s)), []).append(s)
+            groups.setdefault((run_speed(s), run_strategy(s)), []).append(insertion_summary(s))
         rows = []
         for (speed, key), members in sorted(
             groups.items(), key=lambda kv: (kv[0][0], strategy_order(kv[0][1]))
@@ -103,9 +109,7 @@ class Clearance(Experiment):
                 # The spread: each repeat's own screw / linear ratio (a repeat's runs share its
                 # draw of the fixture error and the sensor bias).
                 pairs = paired_by_seed(members, reference)
-                ratios = np.array(
-                    [s["mean_fz_window_n"] / lin["mean_fz_window_n"] for lin, s in pairs]
-                )
+                ratios = np.array([fz_ratio(lin, s) for lin, s in pairs])
                 if len(ratios) < 2:
                     ratios = np.array(fz_ok) / np.mean(base_fz)
                 if why:
@@ -115,7 +119,7 @@ class Clearance(Experiment):
             rows.append(_ratio_row(speed, key, members, fz_ok, ratio, ratios) | {"note": note})
         return rows
 
-    def format_comparison(self, rows: list[dict[str, Any]]) -> str:
+    def format_comparison(self, rows: list[ComparisonRow]) -> str:
         """The comparison as a table in the docs' names and units (R'_Fz, v_a in mm/s), each
         column aligned whether a row has its number or not ("-")."""
         head = (
@@ -128,14 +132,12 @@ class Clearance(Experiment):
                 f"{r['strategy']:<8} {r['r_over_h']:>5g} {r['insertion_speed_mm_s']:>8g} "
                 f"{r['runs']:>4} {_fmt(r['mean_fz_window_n'], '11.3f')} "
                 f"{_fmt(r['ratio_pct'], '8.1f')} {_fmt(r.get('ratio_std_pct'), '6.1f')} "
-                f"{r['theory_pct']:>8.1f} "
+                f"{_num(r['theory_pct']):>8.1f} "
                 f"{_fmt(r['diff_pp'], '+8.1f')} {_fmt(r['paper_pct'], '8.1f')}  {r.get('note', '')}"
             )
         return "\n".join(lines)
 
-    def comparison_figures(
-        self, runs: list[tuple[Path, dict[str, Any]]], folder: Path
-    ) -> list[str]:
+    def comparison_figures(self, runs: list[tuple[Path, RunSummary]], folder: Path) -> list[str]:
         """fz_overlay.png (every run's F_z against depth from just before contact, each grid
         point's R'_Fz in the legend) and, where a twisting strategy has a ratio,
         ratio_vs_r_over_h.png (`ratio_figure`)."""
@@ -156,7 +158,9 @@ class Clearance(Experiment):
         ratios = None
         if len(groups) == 1:  # one setting: each label is one grid point's ratio
             ratios = {
-                curve_label(r["label"], r["insertion_speed_mm_s"]): r["ratio_pct"]
+                curve_label(str(r["label"]), _num(r["insertion_speed_mm_s"])): _optional(
+                    r["ratio_pct"]
+                )
                 for r in groups[0][1]
             }
         plot_fz_vs_depth(
@@ -169,13 +173,13 @@ class Clearance(Experiment):
         return ["fz_overlay.png", *written]
 
     def setting_groups(
-        self, summaries: list[dict[str, Any]]
-    ) -> list[tuple[str, list[dict[str, Any]]]]:
+        self, summaries: Sequence[RunSummary]
+    ) -> list[tuple[str, list[ComparisonRow]]]:
         """The comparison rows per setting: runs that differ beyond their strategy, speed and
         seed (`outputs.plots.setting_differences`, a grid's other axes) get rows of their own,
         labelled "cell.friction 0.1"; one setting has the label ""."""
         differ = list(setting_differences(summaries))
-        by: dict[str, list[dict[str, Any]]] = {}
+        by: dict[str, list[RunSummary]] = {}
         for s in summaries:
             flat = {k: scenario_value(s, k) for k in differ}
             by.setdefault(", ".join(f"{k} {v}" for k, v in flat.items()), []).append(s)
@@ -185,31 +189,36 @@ class Clearance(Experiment):
 RATIO_FIGURE = "ratio_vs_r_over_h.png"
 
 
-def ratio_figure(groups: list[tuple[str, list[dict[str, Any]]]]) -> RatioFigure:
+def ratio_figure(groups: list[tuple[str, list[ComparisonRow]]]) -> RatioFigure:
     """What the R'_Fz-against-r/h figure plots, from comparison rows per setting
     (`Clearance.setting_groups`): one series per twisting strategy, speed and setting, from its
     linear reference's 100 % at r/h 0 through each r/h that has a ratio (its band: +-1 sd of
     the repeats' paired ratios where there are several); Eq. 9's curve over the range; the
     paper's Table 5 points where the rows carry them (linear and screw at its 1 mm/s)."""
-    series, paper_points, top = [], {}, 2.0
+    series: list[RatioSeries] = []
+    paper_points: dict[float, float] = {}
+    top = 2.0
     for group, rows in groups:
-        lines: dict[tuple[str, float], list[dict[str, Any]]] = {}
+        lines: dict[tuple[str, float], list[ComparisonRow]] = {}
         for r in rows:
             if r["strategy"] != "linear" and r["ratio_pct"] is not None:
-                lines.setdefault((r["strategy"], r["insertion_speed_mm_s"]), []).append(r)
-            if r["paper_pct"] is not None and r["r_over_h"] > 0:
-                paper_points[r["r_over_h"]] = r["paper_pct"]
+                lines.setdefault((str(r["strategy"]), _num(r["insertion_speed_mm_s"])), []).append(
+                    r
+                )
+            paper = _optional(r["paper_pct"])
+            if paper is not None and _num(r["r_over_h"]) > 0:
+                paper_points[_num(r["r_over_h"])] = paper
         for (strategy, speed), members in lines.items():
-            members = sorted(members, key=lambda r: r["r_over_h"])
+            members = sorted(members, key=lambda r: _num(r["r_over_h"]))
             reference = [r for r in rows if r["strategy"] == "linear"
                          and r["insertion_speed_mm_s"] == speed]  # fmt: skip
             points: list[tuple[float, float, tuple[float, float] | None, int]] = []
             if reference:
-                points.append((0.0, 100.0, None, reference[0]["runs_used"]))
+                points.append((0.0, 100.0, None, int(_num(reference[0]["runs_used"]))))
             for r in members:
-                std = r.get("ratio_std_pct")
-                band = None if std is None else (r["ratio_pct"] - std, r["ratio_pct"] + std)
-                points.append((r["r_over_h"], r["ratio_pct"], band, r["runs_used"]))
+                std, ratio = _optional(r.get("ratio_std_pct")), _num(r["ratio_pct"])
+                band = None if std is None else (ratio - std, ratio + std)
+                points.append((_num(r["r_over_h"]), ratio, band, int(_num(r["runs_used"]))))
             top = max(top, points[-1][0])
             label = curve_label(strategy, speed) + (f", {group}" if group else "")
             series.append(
@@ -237,7 +246,14 @@ def screw_radius_m(scenario: Scenario) -> float:
     return 0.5 * scenario.diameters_m()[1]
 
 
-def _ratio_row(speed, key, members, fz_ok, ratio, ratios) -> dict[str, Any]:
+def _ratio_row(
+    speed: float,
+    key: StrategyKey,
+    members: list[InsertionSummary],
+    fz_ok: list[float],
+    ratio: float | None,
+    ratios: np.ndarray | None,
+) -> ComparisonRow:
     k = key_r_over_h(key)
     theory_ratio = theory.axial_force_ratio(k)
     at_paper_speed = speed == paper.TABLE5_SPEED_MM_S
@@ -245,13 +261,13 @@ def _ratio_row(speed, key, members, fz_ok, ratio, ratios) -> dict[str, Any]:
     if at_paper_speed and key[0] in ("linear", "screw") and _papers_part(members):
         paper_pct = 100.0 if is_reference(key) else paper.TABLE5.get(k)
     return {
-        "strategy": key[0],
+        "strategy": str(key[0]),
         "r_over_h": k,
         "label": key_label(key),
         "insertion_speed_mm_s": speed,
         "runs": len(members),
         "runs_used": len(fz_ok),
-        "statuses": sorted({m["status"] for m in members}),
+        "statuses": list(sorted({m.status for m in members})),
         "mean_fz_window_n": float(np.mean(fz_ok)) if fz_ok else None,
         "ratio_pct": None if ratio is None else 100 * ratio,
         "ratio_std_pct": None
@@ -260,8 +276,8 @@ def _ratio_row(speed, key, members, fz_ok, ratio, ratios) -> dict[str, Any]:
         "theory_pct": 100 * theory_ratio,
         "diff_pp": None if ratio is None else 100 * (ratio - theory_ratio),
         "paper_pct": paper_pct,
-        "mean_abs_fx_window_n": mean_of(m["mean_abs_fx_window_n"] for m in members),
-        "mean_abs_fy_window_n": mean_of(m["mean_abs_fy_window_n"] for m in members),
+        "mean_abs_fx_window_n": mean_of(m.mean_abs_fx_window_n for m in members),
+        "mean_abs_fy_window_n": mean_of(m.mean_abs_fy_window_n for m in members),
     }
 
 
@@ -270,28 +286,33 @@ def _ratio_row(speed, key, members, fz_ok, ratio, ratios) -> dict[str, Any]:
 PAPER_PART_MM = {"peg_diameter_mm": 29.96, "hole_diameter_mm": 30.0}
 
 
-def _papers_part(members: list[dict[str, Any]]) -> bool:
+def _papers_part(members: list[InsertionSummary]) -> bool:
     """Whether the runs are of the paper's peg and hole (`PAPER_PART_MM`): the diameters each
-    run built (drawn with `cell.fit`: then never the paper's part)."""
-    return all(
-        m["scenario"].get("cell", {}).get("fit") is None
-        and m.get(k, m["scenario"].get("cell", {}).get(k)) == v
-        for m in members
-        for k, v in PAPER_PART_MM.items()
-    )
+    run built (drawn with `cell.fit`: then never the paper's part; older summaries without
+    them: the scenario's)."""
+
+    def built(m: InsertionSummary) -> tuple[JsonValue, JsonValue, JsonValue]:
+        cell = m.scenario.get("cell", {})
+        cell = cell if isinstance(cell, dict) else {}
+        peg = cell.get("peg_diameter_mm") if m.peg_diameter_mm is None else m.peg_diameter_mm
+        hole = cell.get("hole_diameter_mm") if m.hole_diameter_mm is None else m.hole_diameter_mm
+        return cell.get("fit"), peg, hole
+
+    part = (None, PAPER_PART_MM["peg_diameter_mm"], PAPER_PART_MM["hole_diameter_mm"])
+    return all(built(m) == part for m in members)
 
 
-def _usable_fz(members: list[dict[str, Any]]) -> tuple[list[float], str]:
+def _usable_fz(members: list[InsertionSummary]) -> tuple[list[float], str]:
     """The window F_z of the runs that may enter a ratio, and why the others may not."""
     usable: list[float] = []
     reasons: list[str] = []
     for m in members:
-        if not m.get("valid", True):
-            reasons += m.get("invalid_reasons") or ["not valid"]
-        elif m.get("mean_fz_window_n") is None:
+        if not m.is_valid:
+            reasons += m.invalid_reasons or ["not valid"]
+        elif m.mean_fz_window_n is None:
             reasons.append("never reached the window")
         else:
-            usable.append(m["mean_fz_window_n"])
+            usable.append(m.mean_fz_window_n)
     return usable, _grouped(reasons)
 
 
@@ -307,7 +328,16 @@ def _grouped(reasons: list[str]) -> str:
     )
 
 
-def _fmt(value: float | None, spec: str) -> str:
+def _fmt(value: JsonValue, spec: str) -> str:
     """`value` in `spec` ("11.3f"), or "-" right-aligned to the same width."""
     width = int("".join(c for c in spec.split(".")[0] if c.isdigit()) or 0)
     return format(value, spec) if value is not None else "-".rjust(width)
+
+
+def _num(value: JsonValue) -> float:
+    """A number of a comparison row."""
+    return as_float(value, "comparison row")
+
+
+def _optional(value: JsonValue) -> float | None:
+    return None if value is None else _num(value)

@@ -23,7 +23,7 @@ from screwbench.experiments.base import Progress
 from screwbench.scenario.model import Scenario
 from screwbench.sim.insertion import InsertionLimits, run_insertion
 from screwbench.sim.result import RunResult
-from screwbench.sim.summary import summarize_insertion
+from screwbench.sim.summary import InsertionSummary, Refinement, summarize_insertion
 from screwbench.sim.validity import check_loop_gain, insertion_validity
 from screwbench.units import to_file
 
@@ -73,17 +73,19 @@ def run_insertion_scenario(
         gain_eigs=gain_eigs,
         peg_radius_m=0.5 * cell.config.peg_diameter_m,
         chamfer_depth_m=cell.config.chamfer_depth_m,
+        scenario=scenario.to_dict(),
     )
-    summary["hole_pose_error"] = scenario.hole_pose_error_record()
-    # the diameters this run built (drawn per seed inside the zones of an ISO fit, `cell.fit`)
-    summary["hole_diameter_mm"] = round(1e3 * cell.config.hole_diameter_m, 9)
-    summary["peg_diameter_mm"] = round(1e3 * cell.config.peg_diameter_m, 9)
-    summary["scenario"] = scenario.to_dict()
-    summary["mj_step_time_s"] = outcome.step_time_s
-    summary["periods_repeated"] = outcome.periods_repeated
-    summary["mj_steps"] = outcome.steps_taken
-    if outcome.refinement is not None:
-        summary.update(outcome.refinement)
+    summary = dataclasses.replace(
+        summary,
+        hole_pose_error=scenario.hole_pose_error_record(),
+        # the diameters this run built (drawn per seed inside the zones of an ISO fit)
+        hole_diameter_mm=round(1e3 * cell.config.hole_diameter_m, 9),
+        peg_diameter_mm=round(1e3 * cell.config.peg_diameter_m, 9),
+        mj_step_time_s=outcome.step_time_s,
+        periods_repeated=outcome.periods_repeated,
+        mj_steps=outcome.steps_taken,
+        refinement=None if outcome.refinement is None else Refinement.of(outcome.refinement),
+    )
     return RunResult(
         scenario=scenario,
         status=outcome.status,
@@ -149,10 +151,12 @@ def _refuse_unreachable_twist(scenario: Scenario, radius_m: float, arm: _ArmFact
             )
 
 
-def validity(result: RunResult, *, radial_clearance_m: float | None) -> tuple[list, list]:
+def validity(result: RunResult, *, radial_clearance_m: float | None) -> tuple[list[str], list[str]]:
     """(warnings, invalid reasons) of an insertion run (`sim.validity`)."""
     sensor, summary = result.scenario.sensor, result.summary
-    drift = sensor.drift_sd_n_s * (summary.get("sim_time_s") or 0.0)
+    if not isinstance(summary, InsertionSummary):
+        raise TypeError(f"{type(summary).__name__} is not an insertion's summary")  # a bug
+    drift = sensor.drift_sd_n_s * summary.sim_time_s
     return insertion_validity(
         summary,
         radial_clearance_m=radial_clearance_m,

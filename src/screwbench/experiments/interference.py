@@ -46,8 +46,10 @@ from screwbench.experiments import insertion_setup
 from screwbench.experiments.base import Experiment, Progress, summary_number
 from screwbench.experiments.clearance import Clearance
 from screwbench.experiments.insertion_setup import run_insertion_scenario
+from screwbench.json_types import as_optional_float
 from screwbench.scenario.model import ExperimentSection, Scenario
 from screwbench.sim.result import CONTACT_NORMAL, DEPTH, DTHZ, FZ, MZ, RunResult
+from screwbench.sim.summary import RunSummary
 from screwbench.units import check_bounds, param
 
 
@@ -376,7 +378,7 @@ class Interference(Experiment):
 
     def run(self, scenario: Scenario, progress: Progress | None = None) -> RunResult:
         result = run_insertion_scenario(scenario, progress, screw_radius_m=screw_radius_m(scenario))
-        result.summary.update(summarize(scenario, result.table))
+        result.summary = result.summary.with_extra(summarize(scenario, result.table))
         return result
 
     def preflight(self, scenario: Scenario) -> None:
@@ -384,9 +386,10 @@ class Interference(Experiment):
 
     def validity(self, result: RunResult) -> tuple[list[str], list[str]]:
         warnings, invalid = insertion_setup.validity(result, radial_clearance_m=None)
-        if result.summary.get("reading_error"):
-            invalid.append(f"f_a and M_t not read: {result.summary['reading_error']}")
-        scatter = result.summary.get("normal_scatter") or 0.0
+        extra = result.summary.extra
+        if extra.get("reading_error"):
+            invalid.append(f"f_a and M_t not read: {extra['reading_error']}")
+        scatter = as_optional_float(extra.get("normal_scatter"), "normal_scatter") or 0.0
         if scatter > NORMAL_SCATTER_LIMIT:
             invalid.append(
                 f"the bore's patches chattered off the peg: its normal load scattered "
@@ -400,15 +403,15 @@ class Interference(Experiment):
     def figures(self, result: RunResult, folder: Path) -> list[str]:
         return Clearance().figures(result, folder)  # F_z against depth, as for a clearance fit
 
-    def result_line(self, scenario: Scenario, summary: dict[str, Any]) -> str:
+    def result_line(self, scenario: Scenario, summary: RunSummary) -> str:
         def num(key: str, fmt: str) -> str:
             return summary_number(summary, key, fmt)
 
         return (
-            f"depth {summary['depth_reached_mm']:.2f} mm, f_a = {num('fa_n', '.2f')} N "
+            f"depth {num('depth_reached_mm', '.2f')} mm, f_a = {num('fa_n', '.2f')} N "
             f"(Eq. 35: {num('fa_theory_n', '.2f')}), M_t = {num('mt_nm', '.3f')} N m "
             f"(Eq. 36: {num('mt_theory_nm', '.3f')}), h'_W = {num('h_w_mm', '.2f')} mm "
-            f"(h_W = {num('h_w_theory_mm', '.2f')}), {summary['realtime_factor']:.1f}x realtime"
+            f"(h_W = {num('h_w_theory_mm', '.2f')}), {num('realtime_factor', '.1f')}x realtime"
         )
 
     def derived_columns(self, r_over_h: float, row: dict[str, Any]) -> dict[str, Any]:

@@ -27,7 +27,6 @@ import math
 import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
@@ -36,7 +35,7 @@ from screwbench.cell import Cell, CellConfig, build_cell
 from screwbench.cell.motion import press_offset, ramped_travel, rotation_matrix
 from screwbench.cell.probe import place_tool
 from screwbench.cell.stepping import Stepper
-from screwbench.experiments.base import Experiment, Progress, summary_number
+from screwbench.experiments.base import ComparisonRow, Experiment, Progress, number
 from screwbench.outputs.plots import plt
 from screwbench.scenario.model import ExperimentSection, Scenario
 from screwbench.sim.result import (
@@ -55,6 +54,7 @@ from screwbench.sim.result import (
     Q,
     RunResult,
 )
+from screwbench.sim.summary import PointContactSummary, RunSummary
 from screwbench.units import param, to_file
 
 RAMP_S = 0.1  # speed ramps, the press over twice that (steps would shake the peg)
@@ -91,6 +91,13 @@ class PointContactSection(ExperimentSection):
             plane_tilt_rad=self.plane_tilt_rad,
             plane_contact_depth_m=self.contact_depth_m,
         )
+
+
+def point_contact_summary(summary: RunSummary) -> PointContactSummary:
+    """The summary as the bench's (it ran this experiment)."""
+    if not isinstance(summary, PointContactSummary):
+        raise TypeError(f"{type(summary).__name__} is not the point-contact bench's")  # a bug
+    return summary
 
 
 def section_of(scenario: Scenario) -> PointContactSection:
@@ -236,47 +243,53 @@ def run_point_contact(scenario: Scenario, progress: Progress | None = None) -> R
     status, reason, table, stage, forces = bench.run(progress)
     summary = _summary(scenario, status, reason, table)
     if status == "completed":
-        summary.update(_eq40(scenario, table, stage, forces, bench.stages))
-    summary["wall_time_s"] = time.perf_counter() - wall_start
-    summary["realtime_factor"] = summary["sim_time_s"] / summary["wall_time_s"]
+        summary = _eq40(summary, scenario, table, stage, forces, bench.stages)
+    wall_s = time.perf_counter() - wall_start
+    summary = dataclasses.replace(
+        summary, wall_time_s=wall_s, realtime_factor=summary.sim_time_s / wall_s
+    )
     return RunResult(
         scenario=scenario, status=status, reason=reason, table=table, summary=summary, cell=cell
     )
 
 
-def _summary(scenario: Scenario, status: str, reason: str, table: np.ndarray) -> dict[str, Any]:
-    """summary.json of a point-contact run without its measurement: theory (Eq. 9, 10, 12)."""
+def _summary(
+    scenario: Scenario, status: str, reason: str, table: np.ndarray
+) -> PointContactSummary:
+    """The summary of a point-contact run without its measurement: theory (Eq. 9, 10, 12)."""
     pc = section_of(scenario)
     beta = pc.plane_tilt_rad
     mu = scenario.cell.friction
     k = scenario.effective_r_over_h
     t = table[:, TIME] if len(table) else np.zeros(0)
-    return {
-        "status": status,
-        "reason": reason,
-        "experiment": "point_contact",
-        "beta0_deg": to_file(pc.plane_tilt_rad, "deg"),
-        "k": k,
+    return PointContactSummary(
+        status=status,
+        reason=reason,
+        beta0_deg=to_file(pc.plane_tilt_rad, "deg"),
+        k=k,
         # Eq. 12: on the edge h becomes h cos(alpha), so f_t / f_a = k / cos(alpha).
-        "k_theory": k / math.cos(beta),
-        "mu_a_theory": theory.mu_axial(mu, k, edge_angle_rad=beta),
-        "mu_t_theory": theory.mu_tangential(mu, k, edge_angle_rad=beta),
-        "sim_time_s": float(t[-1]) if len(t) else 0.0,
-        "max_abs_force_n": float(np.abs(table[:, FORCE]).max()) if len(table) else 0.0,
-        "max_abs_mz_nm": float(np.abs(table[:, MZ]).max()) if len(table) else 0.0,
-        "max_penetration_mm": float(table[:, PENETRATION].max()) if len(table) else 0.0,
-        "mu_a": None,
-        "mu_t": None,
-        "k_measured": None,
-        "scenario": scenario.to_dict(),
-    }
+        k_theory=k / math.cos(beta),
+        mu_a_theory=theory.mu_axial(mu, k, edge_angle_rad=beta),
+        mu_t_theory=theory.mu_tangential(mu, k, edge_angle_rad=beta),
+        sim_time_s=float(t[-1]) if len(t) else 0.0,
+        max_abs_force_n=float(np.abs(table[:, FORCE]).max()) if len(table) else 0.0,
+        max_abs_mz_nm=float(np.abs(table[:, MZ]).max()) if len(table) else 0.0,
+        max_penetration_mm=float(table[:, PENETRATION].max()) if len(table) else 0.0,
+        scenario=scenario.to_dict(),
+    )
 
 
 def _eq40(
-    scenario: Scenario, table: np.ndarray, stage: np.ndarray, forces: np.ndarray, st: _Stages
-) -> dict[str, Any]:
+    summary: PointContactSummary,
+    scenario: Scenario,
+    table: np.ndarray,
+    stage: np.ndarray,
+    forces: np.ndarray,
+    st: _Stages,
+) -> PointContactSummary:
     """Eq. 40 on the steady part of each stage: theta0 from the linear stage, then (N, f_a,
-    f_t) of the screw stage; empty when a stage has no steady samples."""
+    f_t) of the screw stage, into the summary; the summary as it was when a stage has no
+    steady samples."""
     pc = section_of(scenario)
     beta = pc.plane_tilt_rad
     t = table[:, TIME]
@@ -286,27 +299,28 @@ def _eq40(
 
     linear, screw = steady(1, st.t_linear_s), steady(2, st.t_screw_s)
     if not linear.any() or not screw.any():
-        return {}
+        return summary
     theta0 = calibrate_theta0(forces[linear].mean(axis=0))
     n_lin, fa_lin, _ = contact_forces(forces[linear].mean(axis=0), beta, theta0)
     normal, f_a, f_t = contact_forces(forces[screw].mean(axis=0), beta, theta0)
-    return {
-        "theta0_deg": math.degrees(theta0),
-        "normal_n": float(normal),
-        "mu_linear": float(fa_lin / n_lin),
-        "mu_a": float(f_a / normal),
-        "mu_t": float(abs(f_t) / normal),
-        "k_measured": float(abs(f_t) / f_a) if f_a > 0 else None,
-        "slide_speed_mm_s": float(
+    return dataclasses.replace(
+        summary,
+        theta0_deg=math.degrees(theta0),
+        normal_n=float(normal),
+        mu_linear=float(fa_lin / n_lin),
+        mu_a=float(f_a / normal),
+        mu_t=float(abs(f_t) / normal),
+        k_measured=float(abs(f_t) / f_a) if f_a > 0 else None,
+        slide_speed_mm_s=float(
             (table[screw, DEPTH][-1] - table[screw, DEPTH][0])
             / max(table[screw, TIME][-1] - table[screw, TIME][0], st.period_s)
         ),
-    }
+    )
 
 
 def plot_wrench_vs_time(result: RunResult, path: Path) -> None:
     """The bench's forces and M_z against time, the stages marked (Fig. 13)."""
-    t, s = result.table[:, TIME], result.summary
+    t, s = result.table[:, TIME], point_contact_summary(result.summary)
     pc = section_of(result.scenario)
     stage_s = pc.stage_m / result.scenario.controller.insertion_speed_m_s
     fig, (ax, ax_m) = plt.subplots(2, 1, figsize=(8, 5.5), dpi=110, sharex=True)
@@ -320,9 +334,9 @@ def plot_wrench_vs_time(result: RunResult, path: Path) -> None:
     ax.set_ylabel("force on the peg (N)")
     ax_m.set_ylabel("moment (N m)")
     ax_m.set_xlabel("time (s); shaded: linear stage, then screw stage")
-    k = s.get("k_measured")
+    k = s.k_measured
     ax.set_title(
-        f"point contact, r/h = {s['k']:g}: k' = {k:.3f}" if k is not None else "point contact"
+        f"point contact, r/h = {s.k:g}: k' = {k:.3f}" if k is not None else "point contact"
     )
     fig.tight_layout()
     fig.savefig(path)
@@ -343,18 +357,18 @@ class PointContact(Experiment):
         plot_wrench_vs_time(result, folder / "wrench_vs_time.png")
         return ["wrench_vs_time.png"]
 
-    def result_line(self, scenario: Scenario, summary: dict[str, Any]) -> str:
-        def num(key: str, fmt: str) -> str:
-            return summary_number(summary, key, fmt)
-
+    def result_line(self, scenario: Scenario, summary: RunSummary) -> str:
+        s = point_contact_summary(summary)
         return (
-            f"mu_a = {num('mu_a', '.4f')} (Eq. 12: {summary['mu_a_theory']:.4f}), mu_t = "
-            f"{num('mu_t', '.4f')} ({summary['mu_t_theory']:.4f}), k' = "
-            f"{num('k_measured', '.3f')} (k = {summary['k']:g}), N = {num('normal_n', '.1f')} N, "
-            f"{summary['realtime_factor']:.1f}x realtime"
+            f"mu_a = {number(s.mu_a, '.4f')} (Eq. 12: {s.mu_a_theory:.4f}), mu_t = "
+            f"{number(s.mu_t, '.4f')} ({s.mu_t_theory:.4f}), k' = "
+            f"{number(s.k_measured, '.3f')} (k = {s.k:g}), N = {number(s.normal_n, '.1f')} N, "
+            f"{number(s.realtime_factor, '.1f')}x realtime"
         )
 
-    def derived_columns(self, r_over_h: float, row: dict[str, Any]) -> dict[str, Any]:
+    def derived_columns(self, r_over_h: float, row: ComparisonRow) -> ComparisonRow:
         """k'/k in % (Tables 1-2)."""
         k_measured = row["k_measured"]
-        return {"k_ratio_pct": 100 * k_measured / r_over_h if r_over_h and k_measured else None}
+        if not r_over_h or not isinstance(k_measured, float) or not k_measured:
+            return {"k_ratio_pct": None}
+        return {"k_ratio_pct": 100 * k_measured / r_over_h}

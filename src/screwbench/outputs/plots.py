@@ -8,7 +8,6 @@ import json
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
 import matplotlib
 
@@ -17,9 +16,11 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from screwbench.control import STRATEGIES, key_label, strategy_key  # noqa: E402
+from screwbench.json_types import JsonObject, JsonValue, as_float, as_object  # noqa: E402
 from screwbench.sim.result import DEPTH, FZ  # noqa: E402
+from screwbench.sim.summary import RunSummary  # noqa: E402
 
-Curve = tuple[str, np.ndarray, dict[str, Any]]  # (label, table, summary)
+Curve = tuple[str, np.ndarray, RunSummary]  # (label, table, summary)
 
 # What a run's strategy is, as its resolved scenario records it: runs that differ only in these
 # (and in their name and seed) are runs of one setting, whose forces may be divided.
@@ -33,28 +34,35 @@ def curve_label(strategy_label: str, speed_mm_s: float) -> str:
     return f"{strategy_label}, v_a {speed_mm_s:g} mm/s"
 
 
-def run_label(summary: dict[str, Any]) -> str:
+def run_label(summary: RunSummary) -> str:
     """ "linear" or "screw r/h = k", speed and status of a run, for legends."""
-    c = summary["scenario"]["controller"]
-    label = curve_label(key_label(strategy_key(c)), c["insertion_speed_mm_s"])
-    return f"{label} ({summary['status']})"
+    c = as_object(summary.scenario["controller"], "scenario.controller")
+    speed = as_float(c["insertion_speed_mm_s"], "insertion_speed_mm_s")
+    label = curve_label(key_label(strategy_key(c)), speed)
+    return f"{label} ({summary.status})"
 
 
-def scenario_value(summary: dict[str, Any], key: str) -> Any:
+def scenario_value(summary: RunSummary, key: str) -> JsonValue:
     """The resolved value of a dotted scenario key ("controller.admittance_step_mm") of a run."""
-    node: Any = summary["scenario"]
+    return tree_value(summary.scenario, key)
+
+
+def tree_value(tree: JsonObject, key: str) -> JsonValue:
+    """The value of a dotted key ("controller.admittance_step_mm") of a resolved scenario's
+    tree (None where it has none)."""
+    node: JsonValue = tree
     for part in key.split("."):
         node = node.get(part) if isinstance(node, dict) else None
     return node
 
 
-def setting_differences(summaries: Sequence[dict[str, Any]]) -> dict[str, list[Any]]:
+def setting_differences(summaries: Sequence[RunSummary]) -> dict[str, list[JsonValue]]:
     """The scenario keys ("cell.friction") whose values differ between the runs, with the
     values, leaving out what makes a run's strategy (the strategy, its parameters, the speed)
     and its identity (name, `run.seed`): empty when the runs are of one cell and setting."""
-    flat = [_flatten(s["scenario"]) for s in summaries]
+    flat = [_flatten(s.scenario) for s in summaries]
     keys = sorted({k for f in flat for k in f})
-    out: dict[str, list[Any]] = {}
+    out: dict[str, list[JsonValue]] = {}
     for key in keys:
         if key in ("name", "run.seed") or (
             key.startswith("controller.") and key.split(".", 1)[1] in _STRATEGY_KEYS
@@ -66,8 +74,8 @@ def setting_differences(summaries: Sequence[dict[str, Any]]) -> dict[str, list[A
     return out
 
 
-def _flatten(tree: dict[str, Any], prefix: str = "") -> dict[str, Any]:
-    out: dict[str, Any] = {}
+def _flatten(tree: JsonObject, prefix: str = "") -> JsonObject:
+    out: JsonObject = {}
     for k, v in tree.items():
         if isinstance(v, dict):
             out |= _flatten(v, f"{prefix}{k}.")
@@ -124,7 +132,8 @@ def plot_fz_vs_depth(
             alpha=1.0 if first else 0.5,
             label=shown if first else None,
         )
-        window = summary["scenario"]["run"]["window_mm"]
+        run = as_object(summary.scenario["run"], "scenario.run")
+        window = [as_float(v, "run.window_mm") for v in _list(run["window_mm"])]
     if window:
         ax.axvspan(*window, color="0.9", zorder=0, label=f"window {window[0]:g}-{window[1]:g} mm")
     left = -2.0
@@ -199,3 +208,9 @@ def plot_ratio_vs_r_over_h(figure: RatioFigure, path: Path) -> None:
     fig.tight_layout()
     fig.savefig(path)
     plt.close(fig)
+
+
+def _list(value: JsonValue) -> list[JsonValue]:
+    if not isinstance(value, list):
+        raise TypeError(f"a list expected, not {value!r}")
+    return value

@@ -47,7 +47,8 @@ class SummaryWriter(Writer):
     name = "summary"
 
     def write(self, result: RunResult, folder: Path) -> list[str]:
-        (folder / "summary.json").write_text(json.dumps(result.summary, indent=2) + "\n")
+        tree = result.summary.to_json_dict()
+        (folder / "summary.json").write_text(json.dumps(tree, indent=2) + "\n")
         return ["summary.json"]
 
 

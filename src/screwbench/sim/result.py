@@ -4,13 +4,16 @@ never by column numbers) and `RunResult`."""
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 if TYPE_CHECKING:
+    import pandas as pd
+
     from screwbench.cell import Cell
     from screwbench.scenario.model import Scenario
+    from screwbench.sim.summary import RunSummary
 
 COLUMNS = (
     ["time_s", "depth_mm"]
@@ -49,7 +52,7 @@ class RunResult:
             "aborted".
         reason: why the run ended, in words.
         table: one row per control period, columns `COLUMNS` (SI except where named).
-        summary: the summary.json content.
+        summary: the summary (`sim.summary`; summary.json is its `to_json_dict`).
         cell: the cell it ran in (the recording replays poses from the joint columns).
     """
 
@@ -57,10 +60,10 @@ class RunResult:
     status: str
     reason: str
     table: np.ndarray
-    summary: dict[str, Any]
+    summary: RunSummary
     cell: Cell = field(repr=False)
 
-    def to_dataframe(self):
+    def to_dataframe(self) -> pd.DataFrame:
         """The time series as a pandas DataFrame, one column per `COLUMNS` entry."""
         import pandas as pd  # a declared dependency, imported only for this
 

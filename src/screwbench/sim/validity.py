@@ -32,9 +32,11 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 
 from screwbench.cell.error_control import TRIP_M
 from screwbench.errors import ConfigError
+from screwbench.sim.summary import InsertionSummary
 
 LOOP_GAIN_WARN = 1.0
 LOOP_GAIN_REFUSE = 2.0
@@ -94,24 +96,24 @@ PASS_THROUGH = "contact passed through"  # the start of the reason (`passed_thro
 NO_CONTACT = "no contact in the summary window"  # the start of that reason
 
 
-def outside_the_model(summary: dict) -> list[str]:
-    """The reasons a run's physics is outside the model's validity (a penetration past its
-    limit, a contact passed through), apart from those that only refuse it a ratio (no contact
-    in the window, an axial force the sensor can not resolve)."""
+def outside_the_model(invalid_reasons: Sequence[str]) -> list[str]:
+    """The reasons of a run's (`RunSummary.invalid_reasons`) that put its physics outside the
+    model's validity (a penetration past its limit, a contact passed through), apart from those
+    that only refuse it a ratio (no contact in the window, an axial force the sensor can not
+    resolve)."""
     return [
-        r
-        for r in summary.get("invalid_reasons") or []
-        if r.startswith("penetration ") or r.startswith(PASS_THROUGH)
+        r for r in invalid_reasons if r.startswith("penetration ") or r.startswith(PASS_THROUGH)
     ]
 
 
-def passed_through(summary: dict) -> bool:
-    """Whether a run's summary says the contact passed through (`pass_through_limit_um`)."""
-    return any(r.startswith(PASS_THROUGH) for r in summary.get("invalid_reasons") or [])
+def passed_through(invalid_reasons: Sequence[str]) -> bool:
+    """Whether a run's invalid reasons say the contact passed through
+    (`pass_through_limit_um`)."""
+    return any(r.startswith(PASS_THROUGH) for r in invalid_reasons)
 
 
 def insertion_validity(
-    summary: dict,
+    summary: InsertionSummary,
     *,
     radial_clearance_m: float | None,
     force_noise_std_n: float,
@@ -120,26 +122,27 @@ def insertion_validity(
     """(warnings, invalid reasons) of an insertion's summary.
 
     Args:
-        summary: the run's summary (`sim.summary.summarize_insertion`).
+        summary: the run's summary (`sim.summary.summarize_insertion`, with its refinement).
         radial_clearance_m: the clearance the penetration is measured against (None: the fit
             has none, e.g. an interference fit).
         force_noise_std_n: the sensor's force noise sigma per axis.
         systematic_sd_n: sd per force axis of the sensor's bias and drift at the window's end.
     """
-    warnings, invalid = [], []
-    gain = summary.get("loop_gain_max") or 0.0
+    warnings: list[str] = []
+    invalid: list[str] = []
+    gain = summary.loop_gain_max or 0.0
     if gain >= LOOP_GAIN_WARN:
         warnings.append(
             f"admittance loop gain {gain:.3g} >= {LOOP_GAIN_WARN:g}: the loop overshoots "
             "(docs/controller.md)"
         )
     limit_um = 1e6 * penetration_limit_m()
-    pen_um = 1e3 * (summary.get("max_penetration_mm") or 0.0)
-    unresolved = summary.get("unresolved_periods") or 0
-    where = summary.get("max_penetration_depth_mm")
+    pen_um = 1e3 * summary.max_penetration_mm
+    unresolved = 0 if summary.refinement is None else summary.refinement.unresolved_periods
+    where = summary.max_penetration_depth_mm
     at = f" at depth {where:.2f} mm" if where is not None else ""
     rigid = radial_clearance_m is not None and radial_clearance_m > 0  # (not a rubber's patches)
-    window_um = 1e3 * (summary.get("max_penetration_window_mm") or 0.0)
+    window_um = 1e3 * (summary.max_penetration_window_mm or 0.0)
     if rigid and window_um > limit_um:
         invalid.append(
             f"penetration {window_um:.3g} um in the window > {limit_um:.3g} um (the converged "
@@ -157,18 +160,16 @@ def insertion_validity(
             "did not resolve the contact: keep run.error_control on, or refine "
             "run.timestep_ms, docs/robustness.md); its outcome is not a result"
         )
-    force = summary.get("mean_abs_force_window_n")
+    force = summary.mean_abs_force_window_n
     if force is not None:  # (a run that never reached the window has no window means at all)
-        threshold = contact_threshold_n(
-            force_noise_std_n, summary.get("window_samples", 0), systematic_sd_n
-        )
+        threshold = contact_threshold_n(force_noise_std_n, summary.window_samples, systematic_sd_n)
         if force < threshold:
             invalid.append(
                 f"{NO_CONTACT}: mean |F| {force:.3g} N is below "
                 f"{threshold:.3g} N, what the sensor's noise, bias and drift show alone"
             )
-    fz = summary.get("mean_fz_window_n")
-    samples = summary.get("window_samples", 0)
+    fz = summary.mean_fz_window_n
+    samples = summary.window_samples
     if fz is not None and samples > 0 and not invalid:
         resolved = _CHI3_999 * systematic_sd_n + 5.0 * force_noise_std_n / math.sqrt(samples)
         if abs(fz) < resolved:

@@ -53,10 +53,10 @@ from screwbench.control.strategies import StrategyKey
 from screwbench.errors import EXIT_FAILED, ConfigError, ScrewbenchError, ScrewConstraintWarning
 from screwbench.experiments.base import key_r_over_h, strategy_order
 from screwbench.outputs.folders import file_target, write_file
+from screwbench.outputs.plots import tree_value
 from screwbench.provenance import versions
 from screwbench.scenario import load_scenario
 from screwbench.studies.baseline_schema import BaselineError, tolerance, validate_content
-from screwbench.studies.compare import scenario_value
 from screwbench.studies.grid import R_OVER_H, STRATEGY, grid_overrides, grid_size
 from screwbench.studies.jobs.job import Job
 from screwbench.studies.jobs.runner import SweepInterruptedError, run_jobs, validate_jobs
@@ -205,7 +205,7 @@ def _groups(
     others = [k for k in grid if k not in (R_OVER_H, STRATEGY)]
     groups: dict[str, dict[StrategyKey, list[str]]] = {}
     for name, tree in resolved.items():
-        values = json.dumps([scenario_value({"scenario": tree}, k) for k in others])
+        values = json.dumps([tree_value(tree, k) for k in others])
         key = strategy_key(tree["controller"])
         groups.setdefault(values, {}).setdefault(key, []).append(name)
     return groups

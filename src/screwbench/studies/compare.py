@@ -12,8 +12,9 @@ from typing import Any
 
 from screwbench.errors import ConfigError
 from screwbench.experiments import EXPERIMENTS, Experiment
-from screwbench.experiments.base import run_r_over_h, run_speed
+from screwbench.experiments.base import ComparisonRow, run_controller, run_r_over_h, run_speed
 from screwbench.outputs.plots import scenario_value, setting_differences
+from screwbench.sim.summary import RunSummary
 
 
 @dataclass(frozen=True)
@@ -21,11 +22,11 @@ class RunRecord:
     """One run folder as compare sees it."""
 
     path: Path
-    summary: dict[str, Any]
+    summary: RunSummary
 
     @property
     def strategy(self) -> str:
-        return self.summary["scenario"]["controller"]["strategy"]
+        return str(run_controller(self.summary)["strategy"])
 
     @property
     def r_over_h(self) -> float:
@@ -37,7 +38,7 @@ class RunRecord:
 
     @property
     def experiment(self) -> str:
-        return self.summary["scenario"].get("experiment", "clearance")
+        return self.summary.experiment
 
 
 def load_run(path: Path) -> RunRecord:
@@ -57,7 +58,7 @@ def load_run(path: Path) -> RunRecord:
         ) from None
     if not isinstance(summary, dict) or "scenario" not in summary or "status" not in summary:
         raise ConfigError(str(summary_path), "not a run's summary (no scenario or status)")
-    return RunRecord(Path(path), summary)
+    return RunRecord(Path(path), RunSummary.from_json_dict(summary))
 
 
 def experiment_of(runs: list[RunRecord]) -> Experiment:
@@ -72,7 +73,7 @@ def experiment_of(runs: list[RunRecord]) -> Experiment:
     return EXPERIMENTS.get(kinds.pop())
 
 
-def comparison_rows(runs: list[RunRecord]) -> list[dict[str, Any]]:
+def comparison_rows(runs: list[RunRecord]) -> list[ComparisonRow]:
     """The rows of the runs' experiment (`Experiment.comparison_rows`)."""
     return experiment_of(runs).comparison_rows([r.summary for r in runs])
 
@@ -86,7 +87,7 @@ def format_table(runs: list[RunRecord], rows: list[dict[str, Any]]) -> str:
 class Comparison:
     """A written comparison: its rows, its text table and the files written."""
 
-    rows: list[dict[str, Any]]
+    rows: list[ComparisonRow]
     text: str
     files: list[str]
 
@@ -135,14 +136,15 @@ def write_comparison(
     for members in groups.values():  # before anything is written
         check_comparable(members)
     out_dir.mkdir(parents=True, exist_ok=True)
-    rows, texts = [], []
+    rows: list[ComparisonRow] = []
+    texts = []
     for key, members in groups.items():
-        point = json.loads(key)
+        axes: ComparisonRow = json.loads(key)
         group_rows = [
-            {**point, **row} for row in experiment.comparison_rows([m.summary for m in members])
+            {**axes, **row} for row in experiment.comparison_rows([m.summary for m in members])
         ]
         rows += group_rows
-        header = ", ".join(f"{k} = {v}" for k, v in point.items())
+        header = ", ".join(f"{k} = {v}" for k, v in axes.items())
         table = experiment.format_comparison(group_rows)
         texts.append(f"{header}\n{table}" if header else table)
     (out_dir / "comparison.json").write_text(json.dumps(rows, indent=2) + "\n")

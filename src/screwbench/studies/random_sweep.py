@@ -18,6 +18,7 @@ from screwbench.errors import ConfigError, ScenarioFileError
 from screwbench.outputs.folders import check_folder
 from screwbench.scenario import load_yaml
 from screwbench.scenario.yaml_io import DuplicateKeyError
+from screwbench.sim.summary import RunSummary
 from screwbench.sim.validity import passed_through
 from screwbench.studies.jobs import Job, run_jobs, validate_jobs
 from screwbench.studies.size import check_size
@@ -177,7 +178,9 @@ def random_jobs(sweep: SweepFile) -> list[Job]:
 def row_passed_through(row: dict[str, Any]) -> bool:
     """Whether a results row's run passed through a wall (`sim.validity.passed_through`)."""
     summary = row.get("summary")
-    return passed_through(json.loads(summary)) if isinstance(summary, str) else False
+    if not isinstance(summary, str):
+        return False
+    return passed_through(RunSummary.from_json_dict(json.loads(summary)).invalid_reasons)
 
 
 def success_rates(

@@ -26,6 +26,9 @@ from typing import Any
 
 import numpy as np
 
+from screwbench.experiments.base import insertion_summary
+from screwbench.json_types import as_float, as_object
+from screwbench.sim.summary import InsertionSummary, RunSummary
 from screwbench.sim.validity import penetration_limit_m
 
 SCREWS = {"screw_1": 1.0, "screw_2": 2.0}  # variant -> r/h
@@ -53,34 +56,46 @@ class RobustnessReport:
         return dict(self.__dict__)
 
 
-def _summary(row: dict[str, Any]) -> dict[str, Any]:
+def _summary(row: dict[str, Any]) -> InsertionSummary | None:
+    """The row's run summary (None for a failed job: it has none)."""
     raw = row.get("summary")
-    return json.loads(raw) if isinstance(raw, str) else (raw or {})
+    if not isinstance(raw, str):
+        return None
+    return insertion_summary(RunSummary.from_json_dict(json.loads(raw)))
 
 
-def _usable(summary: dict[str, Any]) -> bool:
+def _usable(summary: InsertionSummary) -> bool:
     return (
-        summary.get("status") == "inserted"
-        and summary.get("valid", False)
-        and summary.get("mean_fz_window_n") is not None
+        summary.status == "inserted"
+        and summary.checks is not None
+        and summary.checks.valid
+        and summary.mean_fz_window_n is not None
     )
+
+
+Draw = tuple[str, int, InsertionSummary]  # (variant, sample, its run's summary)
 
 
 def analyse(rows: list[dict[str, Any]]) -> RobustnessReport:
     """The benchmark's figures from a robustness sweep's rows (module docstring)."""
-    summaries = [(r["variant"], int(r["sample"]), _summary(r)) for r in rows]
     statuses: dict[str, dict[str, int]] = {}
+    summaries: list[Draw] = []
     numerical = 0
-    for variant, _, s in summaries:
+    for r in rows:
+        variant, s = r["variant"], _summary(r)
         counts = statuses.setdefault(variant, {})
-        counts[s.get("status", "failed")] = counts.get(s.get("status", "failed"), 0) + 1
-        if s.get("status") == "aborted" and any(n in (s.get("reason") or "") for n in NUMERICAL):
+        status = "failed" if s is None else s.status
+        counts[status] = counts.get(status, 0) + 1
+        if s is None:
+            continue
+        summaries.append((variant, int(r["sample"]), s))
+        if s.status == "aborted" and any(n in s.reason for n in NUMERICAL):
             numerical += 1
     pen_any, pen_win, over_win, over_any = 0.0, 0.0, 0, 0
     limit_mm = 1e3 * penetration_limit_m()
     for _, _, s in summaries:
-        anywhere = s.get("max_penetration_mm") or 0.0
-        window = s.get("max_penetration_window_mm") or 0.0
+        anywhere = s.max_penetration_mm
+        window = s.max_penetration_window_mm or 0.0
         pen_any, pen_win = max(pen_any, anywhere), max(pen_win, window)
         over_win += window > limit_mm
         over_any += anywhere > limit_mm
@@ -97,25 +112,28 @@ def analyse(rows: list[dict[str, Any]]) -> RobustnessReport:
         max_penetration_window_um=1e3 * pen_win,
         over_limit_window=int(over_win),
         over_limit_anywhere=int(over_any),
-        runs=len(summaries),
+        runs=len(rows),
         ratio=ratio,
         no_contact_fraction=no_contact,
         unresolved_fz_fraction=unresolved,
     )
 
 
-def _fraction(summaries, statuses, reason: str) -> dict[str, float]:
+def _fraction(
+    summaries: list[Draw], statuses: dict[str, dict[str, int]], reason: str
+) -> dict[str, float]:
     """Per variant, the share of runs invalid for `reason` (a prefix of the validity text)."""
     out = {}
     for variant in statuses:
-        sel = [s for v, _, s in summaries if v == variant]
-        hits = [s for s in sel if any(reason in r for r in s.get("invalid_reasons", []))]
-        out[variant] = len(hits) / len(sel) if sel else math.nan
+        count = sum(statuses[variant].values())  # failed jobs too (they have no reasons)
+        hits = [s for v, _, s in summaries
+                if v == variant and any(reason in r for r in s.invalid_reasons)]  # fmt: skip
+        out[variant] = len(hits) / count if count else math.nan
     return out
 
 
 def _ratio_stats(
-    by_sample: dict[tuple[str, int], dict[str, Any]], samples: list[int], variant: str, k: float
+    by_sample: dict[tuple[str, int], InsertionSummary], samples: list[int], variant: str, k: float
 ) -> dict[str, Any]:
     """R'_Fz - Eq. 9 (pp) per usable draw, by azimuth bin, and the stroke asymmetry."""
     eq9 = 100.0 / math.sqrt(1.0 + k * k)
@@ -124,10 +142,13 @@ def _ratio_stats(
         lin, scr = by_sample.get(("linear", i)), by_sample.get((variant, i))
         if lin is None or scr is None or not (_usable(lin) and _usable(scr)):
             continue
-        fz_lin = lin["mean_fz_window_n"]
-        dev.append(100.0 * scr["mean_fz_window_n"] / fz_lin - eq9)
-        azimuth.append(scr["hole_pose_error"]["hole_tilt_azimuth_deg"])
-        pos, neg = scr.get("mean_fz_window_turning_pos_n"), scr.get("mean_fz_window_turning_neg_n")
+        fz_lin, fz_scr = lin.mean_fz_window_n, scr.mean_fz_window_n
+        if fz_lin is None or fz_scr is None:
+            continue  # (not usable: `_usable`)
+        dev.append(100.0 * fz_scr / fz_lin - eq9)
+        pose = as_object(scr.hole_pose_error, "hole_pose_error")
+        azimuth.append(as_float(pose["hole_tilt_azimuth_deg"], "hole_tilt_azimuth_deg"))
+        pos, neg = scr.mean_fz_window_turning_pos_n, scr.mean_fz_window_turning_neg_n
         if pos is not None and neg is not None:
             asym.append(100.0 * (pos - neg) / fz_lin)
     dev_a, az = np.array(dev), np.array(azimuth)

@@ -24,7 +24,17 @@ import numpy as np
 
 from screwbench import paper, theory
 from screwbench.control import is_reference
-from screwbench.experiments.base import has_window_fz, paired_by_seed, run_r_over_h, run_strategy
+from screwbench.experiments.base import (
+    insertion_summary,
+    paired_by_seed,
+    run_r_over_h,
+    run_seed,
+    run_strategy,
+    summary_value,
+    window_fz,
+)
+from screwbench.experiments.point_contact import point_contact_summary
+from screwbench.sim.summary import RunSummary
 from screwbench.studies.unknowns import CALIBRATED
 
 BOOTSTRAP = 2000
@@ -143,7 +153,7 @@ class TableScore:
 
 
 def table5_score(
-    summaries: Iterable[dict[str, Any]], *, hold_normal_force: bool = False, seed: int = 0
+    summaries: Iterable[RunSummary], *, hold_normal_force: bool = False, seed: int = 0
 ) -> TableScore:
     """Table 5's R'_Fz per r/h from a table5 family (run names from `grid_overrides`).
 
@@ -157,12 +167,8 @@ def table5_score(
     summaries = list(summaries)
     rng = np.random.default_rng(seed)
     rows = []
-    linear = [s for s in summaries if _linear(s)]
-    fz_lin = [
-        s["mean_fz_window_n"]
-        for s in sorted(linear, key=lambda s: int(s["scenario"]["run"]["seed"]))
-        if has_window_fz(s)
-    ]
+    linear = [insertion_summary(s) for s in summaries if _linear(s)]
+    fz_lin = [fz for s in sorted(linear, key=run_seed) if (fz := window_fz(s)) is not None]
     rows.append(
         ScoreRow(
             label="linear F_z (N)",
@@ -176,14 +182,17 @@ def table5_score(
     )
     for k, measured in paper.TABLE5.items():
         pairs = []
-        for lin, scr in paired_by_seed(_screw_at(summaries, k), linear):
-            fz = scr["mean_fz_window_n"]
+        screw = [insertion_summary(s) for s in _screw_at(summaries, k)]
+        for lin, scr in paired_by_seed(screw, linear):
+            fz_pair, fz = window_fz(lin), window_fz(scr)
+            if fz_pair is None or fz is None:
+                continue  # (paired_by_seed keeps only runs with both)
             if hold_normal_force:
-                n_lin = lin.get("mean_contact_normal_window_n")
-                n_scr = scr.get("mean_contact_normal_window_n")
+                n_lin = lin.mean_contact_normal_window_n
+                n_scr = scr.mean_contact_normal_window_n
                 if n_lin and n_scr:
                     fz *= n_lin / n_scr
-            pairs.append((lin["mean_fz_window_n"], fz))
+            pairs.append((fz_pair, fz))
         if not pairs:
             rows.append(
                 ScoreRow(
@@ -221,12 +230,12 @@ def _g(value: float | None) -> str:
     return "-" if value is None else f"{value:.4g}"
 
 
-def _linear(summary: dict[str, Any]) -> bool:
+def _linear(summary: RunSummary) -> bool:
     """Whether a run is the reference every ratio divides by (linear insertion)."""
     return is_reference(run_strategy(summary))
 
 
-def _screw_at(summaries: list[dict[str, Any]], k: float) -> list[dict[str, Any]]:
+def _screw_at(summaries: list[RunSummary], k: float) -> list[RunSummary]:
     """The runs of the paper's screw insertion (Eq. 42) at r/h `k`."""
     return [s for s in summaries if run_strategy(s)[0] == "screw" and run_r_over_h(s) == k]
 
@@ -264,15 +273,16 @@ def _spread(values: list[float]) -> tuple[float, tuple[float, float] | None]:
 
 
 def point_contact_score(
-    table: str, summaries: Iterable[dict[str, Any]], paper_rows: dict[float, tuple]
+    table: str, summaries: Iterable[RunSummary], paper_rows: dict[float, tuple]
 ) -> TableScore:
     """k'/k (%) per r/h of a point-contact family (Tables 1, 2): Eq. 40 from the sensor."""
     summaries = list(summaries)
     rows = []
     for k, (_, _, k_paper) in paper_rows.items():
-        runs = [s for s in _screw_at(summaries, k) if s.get("k_measured") is not None]
-        values = [100 * s["k_measured"] / k for s in runs]
-        theory_k = runs[0]["k_theory"] if runs else k
+        runs = [point_contact_summary(s) for s in _screw_at(summaries, k)]
+        values = [100 * s.k_measured / k for s in runs if s.k_measured is not None]
+        with_k = [s for s in runs if s.k_measured is not None]
+        theory_k = with_k[0].k_theory if with_k else k
         rows.append(_repeats_row(f"k {k:g}", values, 100 * k_paper / k, 100 * theory_k / k))
     cal = ["median k'/k: " + CALIBRATED[("table1", "median k'/k")]] if table == "Table 1" else []
     return TableScore(
@@ -299,7 +309,7 @@ TABLE4_READINGS = {
 TABLE4_SCORED = "steady"
 
 
-def table4_score(summaries: Iterable[dict[str, Any]], reading: str = TABLE4_SCORED) -> TableScore:
+def table4_score(summaries: Iterable[RunSummary], reading: str = TABLE4_SCORED) -> TableScore:
     """h'_W / h_W (%) per r/h of the taper peg's family (Table 4) in one of its
     `TABLE4_READINGS` (the scored one, or one beside it); theory 100 % (Eq. 39)."""
     summaries = list(summaries)
@@ -309,9 +319,10 @@ def table4_score(summaries: Iterable[dict[str, Any]], reading: str = TABLE4_SCOR
         if k == 0:  # the paper's linear row: no wrench pitch
             continue
         values = [
-            100 * s[key] / s["h_w_theory_mm"]
+            100 * value / h_w
             for s in _screw_at(summaries, k)
-            if s.get(key) is not None and s.get("h_w_theory_mm")
+            if (value := summary_value(s, key)) is not None
+            and (h_w := summary_value(s, "h_w_theory_mm"))
         ]
         rows.append(_repeats_row(f"r/h {k:g}", values, 100 * hw_paper / h_paper, 100.0))
     return TableScore(
@@ -323,7 +334,7 @@ def table4_score(summaries: Iterable[dict[str, Any]], reading: str = TABLE4_SCOR
 
 
 def table4_wrench_scores(
-    summaries: Iterable[dict[str, Any]], reading: str = TABLE4_SCORED
+    summaries: Iterable[RunSummary], reading: str = TABLE4_SCORED
 ) -> list[TableScore]:
     """f_a (N) and M_t (N m) per row of Table 4 in one of its `TABLE4_READINGS`, the linear
     row included; theory: Eq. 9-10 on the paper's own linear f_a (f_a = mu_a / mu f_a,lin,
@@ -333,8 +344,9 @@ def table4_wrench_scores(
     fa_linear = paper.TABLE4[0.0][1]
     r_h = 0.5 * PAPER_TABLE4_HOLE_M
 
-    def row(label: str, runs: list[dict[str, Any]], key: str, measured: float, th: float):
-        return _repeats_row(label, [s[key] for s in runs if s.get(key) is not None], measured, th)
+    def row(label: str, runs: list[RunSummary], key: str, measured: float, th: float) -> ScoreRow:
+        values = [v for s in runs if (v := summary_value(s, key)) is not None]
+        return _repeats_row(label, values, measured, th)
 
     linear = [s for s in summaries if _linear(s)]
     fa_rows = [row("linear", linear, fa_key, fa_linear, fa_linear)]

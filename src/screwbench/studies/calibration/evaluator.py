@@ -196,7 +196,7 @@ class Evaluator:
                     row = by_name[j.name]
                     reasons = _summary(row).get("invalid_reasons") or []
                     if row.get("valid") is False:
-                        physics = outside_the_model({"invalid_reasons": reasons})
+                        physics = outside_the_model(reasons)
                         self.outside[k] += [f"{log.label}: {r}" for r in physics[:1]]
                     if any(str(r).startswith(NO_CONTACT) for r in reasons):
                         self.no_contact[k].append(log.label)

@@ -37,8 +37,8 @@ def synthesize_log(
 
     run = load_scenario(scenario, [*hidden, f"run.seed={seed}"])
     result = run_scenario(run)
-    if result.summary.get("valid") is False:  # not a measurement of any cell
-        reasons = "; ".join(result.summary.get("invalid_reasons") or [])
+    if not result.summary.is_valid:  # not a measurement of any cell
+        reasons = "; ".join(result.summary.invalid_reasons)
         raise OutsideValidityError(f"{path}: the run is outside the model's validity: {reasons}")
     controller = run.to_dict()["controller"]
     header = yaml.safe_dump(

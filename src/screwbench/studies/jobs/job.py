@@ -13,6 +13,7 @@ from screwbench.errors import ScrewConstraintWarning
 from screwbench.experiments import run_scenario
 from screwbench.outputs.run_folder import write_run, writers_without
 from screwbench.scenario import load_scenario
+from screwbench.sim.summary import InsertionSummary
 
 # Summary fields that measure the machine, not the physics (left out of "identical" checks).
 TIMING_FIELDS = ("wall_time_s", "realtime_factor", "mj_step_time_s")
@@ -70,15 +71,18 @@ def execute(
         row.update(status="failed", reason=f"{type(exc).__name__}: {exc}")
         return row
     s = result.summary
-    row.update({k: s.get(k) for k in ROW_FIELDS})
-    row["warnings"] = "; ".join(s.get("warnings", []))
-    row.update({f"{k}_version": v for k, v in s.get("versions", {}).items()})
+    tree = s.to_json_dict()
+    row.update({k: tree.get(k) for k in ROW_FIELDS})
+    row["warnings"] = "; ".join(s.warnings)
+    versions = {} if s.checks is None else s.checks.versions
+    row.update({f"{k}_version": v for k, v in versions.items()})
     row["strategy"] = scenario.controller.strategy
     row["r_over_h"] = scenario.effective_r_over_h
-    point = s.get("jamming_point") or {}
-    for key in ("fx_over_fz", "my_over_rfz", "depth_from_mouth_mm"):
-        row[f"jam_{key}"] = point.get(key)
-    row["summary"] = json.dumps({k: v for k, v in s.items() if k not in TIMING_FIELDS})
+    point = s.jamming_point if isinstance(s, InsertionSummary) else None
+    row["jam_fx_over_fz"] = None if point is None else point.fx_over_fz
+    row["jam_my_over_rfz"] = None if point is None else point.my_over_rfz
+    row["jam_depth_from_mouth_mm"] = None if point is None else point.depth_from_mouth_mm
+    row["summary"] = json.dumps({k: v for k, v in tree.items() if k not in TIMING_FIELDS})
     return row
 
 

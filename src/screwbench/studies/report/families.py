@@ -15,6 +15,7 @@ from typing import Any
 from screwbench import paper
 from screwbench.errors import RunsFailedError
 from screwbench.scenario import shipped_scenarios
+from screwbench.sim.summary import RunSummary
 from screwbench.studies.grid import grid_overrides
 from screwbench.studies.jobs.job import Job
 from screwbench.studies.jobs.runner import run_jobs
@@ -79,8 +80,12 @@ ABLATIONS = {
 NORMAL_FORCE_ABLATION = "normal-force change under the screw (F_z scaled by N_linear / N_screw)"
 
 
-def _summaries(rows: list[dict[str, Any]]) -> dict[str, dict[str, Any]]:
-    return {r["name"]: json.loads(r["summary"]) for r in rows if r.get("status") != "failed"}
+def _summaries(rows: list[dict[str, Any]]) -> dict[str, RunSummary]:
+    return {
+        r["name"]: RunSummary.from_json_dict(json.loads(r["summary"]))
+        for r in rows
+        if r.get("status") != "failed"
+    }
 
 
 def _family(
@@ -91,7 +96,7 @@ def _family(
     workers: int | None,
     progress: Callable[[str], None] | None,
     extra: tuple[str, ...] = (),
-) -> dict[str, dict[str, Any]]:
+) -> dict[str, RunSummary]:
     """Run (or reuse) a grid of `scenario` (`analysis.grid_overrides`: r/h 0 is linear), with
     the overrides `extra` on every run."""
     jobs = [Job(name, (*extra, *overrides)) for name, overrides in grid_overrides(grid, repeats)]

@@ -4,6 +4,7 @@ marked), Fig. 19 and 20 (the wrench against depth at three speeds and four r/h).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -11,13 +12,20 @@ import numpy as np
 
 from screwbench import theory
 from screwbench.control import REFERENCE, strategy_for
-from screwbench.experiments.base import run_r_over_h, run_speed, run_strategy
+from screwbench.experiments.base import (
+    run_r_over_h,
+    run_seed,
+    run_speed,
+    run_strategy,
+    summary_value,
+)
 from screwbench.experiments.clearance import Clearance, ratio_figure
 from screwbench.experiments.interference import sliding_friction, taper_slope
 from screwbench.outputs.plots import plot_ratio_vs_r_over_h, plt
 from screwbench.outputs.timeseries import read_table
 from screwbench.scenario import scenario_from_dict
 from screwbench.sim.result import DEPTH, FZ, MZ, WRENCH
+from screwbench.sim.summary import RunSummary
 from screwbench.studies.report.families import (
     PAPER_TABLE1,
     PAPER_TABLE4,
@@ -83,20 +91,23 @@ def fig_interference(out: Path, path: Path) -> None:
     plt.close(fig)
 
 
-def fig_table4(summaries: list[dict[str, Any]], path: Path) -> None:
+def fig_table4(summaries: list[RunSummary], path: Path) -> None:
     """Table 4's matching rate against r/h (the paper's, the simulation's at the peaks and from
     the steady ends, the taper's wedge estimate mu_a / (mu_a + tan alpha)), and each reversal's
     wind-up 2 M_t / k_t beside the stroke it takes out of; means over the repeats."""
     runs = [s for s in summaries if run_r_over_h(s) > 0]
     screw = sorted({run_r_over_h(s) for s in runs})
 
-    def mean(value, k: float) -> float:
-        values = [value(s) for s in runs if run_r_over_h(s) == k]
-        values = [v for v in values if v is not None]
+    def mean(value: Callable[[RunSummary], float | None], k: float) -> float:
+        values = [v for s in runs if run_r_over_h(s) == k and (v := value(s)) is not None]
         return float(np.mean(values)) if values else float("nan")
 
-    def rate(key: str):
-        return lambda s: None if s.get(key) is None else 100 * s[key] / s["h_w_theory_mm"]
+    def rate(key: str) -> Callable[[RunSummary], float | None]:
+        def of(s: RunSummary) -> float | None:
+            value, theory_mm = summary_value(s, key), summary_value(s, "h_w_theory_mm")
+            return None if value is None or theory_mm is None else 100 * value / theory_mm
+
+        return of
 
     fig, (ax_r, ax_w) = plt.subplots(1, 2, figsize=(10, 4.2), dpi=110)
     paper_k = [k for k in PAPER_TABLE4 if k > 0]
@@ -106,7 +117,7 @@ def fig_table4(summaries: list[dict[str, Any]], path: Path) -> None:
               label="at the peaks (the paper's reading)")  # fmt: skip
     ax_r.plot(screw, [mean(rate("h_w_mm"), k) for k in screw], "C0s-", label="steady ends")
     if runs:
-        scenario = scenario_from_dict(runs[0]["scenario"])
+        scenario = scenario_from_dict(runs[0].scenario)
         tan_alpha, ks = taper_slope(scenario), np.linspace(0.05, max(screw), 100)
         mu_a = [theory.mu_axial(sliding_friction(scenario, k), k) for k in ks]
         label = f"wedge: mu_a / (mu_a + tan alpha), tan alpha {tan_alpha:.3g}"
@@ -115,9 +126,9 @@ def fig_table4(summaries: list[dict[str, Any]], path: Path) -> None:
     ax_r.set_xlabel("screw parameter r/h")
     ax_r.set_ylabel("R_h = h'_W / h_W (%)")
     ax_r.set_title("Table 4: matching rate of the taper peg")
-    ax_w.semilogy(screw, [mean(lambda s: s.get("stroke_deg"), k) for k in screw], "C0o-",
-                  label="stroke")  # fmt: skip
-    ax_w.semilogy(screw, [mean(lambda s: s.get("windup_deg"), k) for k in screw], "C3s-",
+    ax_w.semilogy(screw, [mean(lambda s: summary_value(s, "stroke_deg"), k) for k in screw],
+                  "C0o-", label="stroke")  # fmt: skip
+    ax_w.semilogy(screw, [mean(lambda s: summary_value(s, "windup_deg"), k) for k in screw], "C3s-",
                   label="wind-up 2 M_t / k_t of the chain and the body")  # fmt: skip
     ax_w.set_xlabel("screw parameter r/h")
     ax_w.set_ylabel("angle per reversal (deg)")
@@ -195,14 +206,12 @@ def _fig_wrench_vs_depth(
     plt.close(fig)
 
 
-def _run_of(
-    folder: Path, summaries: dict[str, dict[str, Any]], speed: float, k: float
-) -> np.ndarray:
+def _run_of(folder: Path, summaries: dict[str, RunSummary], speed: float, k: float) -> np.ndarray:
     """The timeseries of the first repeat at (speed, r/h) of a family."""
     for name, s in summaries.items():
         key = run_strategy(s)
         wanted = key[0] == strategy_for(k) and run_r_over_h(s) == k
-        if s["scenario"]["run"]["seed"] == 0 and run_speed(s) == speed and wanted:
+        if run_seed(s) == 0 and run_speed(s) == speed and wanted:
             return _timeseries(folder / name)
     raise KeyError(f"no run at v_a {speed} and r/h {k} in {folder}")
 

@@ -11,6 +11,8 @@ import numpy as np
 from screwbench.control import REFERENCE, strategy_for
 from screwbench.experiments.base import run_speed
 from screwbench.experiments.clearance import Clearance
+from screwbench.experiments.point_contact import point_contact_summary
+from screwbench.sim.summary import RunSummary
 from screwbench.studies.report.families import (
     NORMAL_FORCE_ABLATION,
     PAPER_TABLE1,
@@ -33,26 +35,28 @@ from screwbench.studies.scorecard import (
 
 
 def point_contact_rows(
-    summaries: dict[str, dict[str, Any]], paper: dict[float, tuple]
+    summaries: dict[str, RunSummary], paper: dict[float, tuple[float, float, float]]
 ) -> list[list[Any]]:
     rows = []
     for k, (p_mt, p_ma, p_k) in paper.items():
-        s = summaries[first_run(k)]
+        s = point_contact_summary(summaries[first_run(k)])
+        if s.k_measured is None or s.mu_a is None:
+            raise ValueError(f"r/h {k:g}: the bench measured nothing ({s.reason})")
         rows.append(
             [
                 k,
-                s["k_theory"],
+                s.k_theory,
                 p_k,
-                s["k_measured"],
+                s.k_measured,
                 100 * p_k / k,
-                100 * s["k_measured"] / k,
-                s["mu_a_theory"],
+                100 * s.k_measured / k,
+                s.mu_a_theory,
                 p_ma,
-                s["mu_a"],
-                100 * (s["mu_a"] / s["mu_a_theory"] - 1),
-                s["mu_t_theory"],
+                s.mu_a,
+                100 * (s.mu_a / s.mu_a_theory - 1),
+                s.mu_t_theory,
                 p_mt,
-                s["mu_t"],
+                s.mu_t,
             ]
         )
     return rows
@@ -126,7 +130,7 @@ TABLE4_HEADER = [
 ]
 
 
-def ratios(summaries: dict[str, dict[str, Any]], speed: float) -> list[list[Any]]:
+def ratios(summaries: dict[str, RunSummary], speed: float) -> list[list[Any]]:
     """R'_Fz per r/h at one speed over the repeats: theory, paper, mean, std, difference, as the
     clearance experiment compares them (invalid runs never enter a ratio: `note` says why)."""
     rows = Clearance().comparison_rows(list(summaries.values()))
