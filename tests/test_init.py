@@ -19,7 +19,7 @@ def test_the_readme_python_example_runs(tmp_path, monkeypatch):
     namespace: dict = {}
     exec(compile(code, "README.md", "exec"), namespace)  # the example as a user pastes it
     r, df = namespace["r"], namespace["df"]
-    assert r.status == "inserted" and r.summary["valid"]
+    assert r.status == "inserted" and r.summary.is_valid
     assert list(df.columns)[:2] == ["time_s", "depth_mm"] and len(df) == len(r.table)
     assert np.allclose(df["fz_n"].to_numpy(), r.table[:, FZ])
     assert list(namespace["table"]["strategy"]) == ["linear", "screw"]

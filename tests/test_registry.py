@@ -155,11 +155,13 @@ class _Push(Experiment):
         short = [f"run.depth_mm={depth}", f"run.window_mm=[0, {depth}]"]
         s = load_scenario(SCENARIOS / "clearance_linear.yaml", short)
         result = EXPERIMENTS.get("clearance").run(s, progress)
-        result.summary["pushed_to_mm"] = result.summary["depth_reached_mm"]
+        result.summary = result.summary.with_extra(
+            {"pushed_to_mm": result.summary.depth_reached_mm}
+        )
         return result
 
     def result_line(self, scenario, summary):
-        return f"pushed to {summary['pushed_to_mm']:.2f} mm"
+        return f"pushed to {summary.extra['pushed_to_mm']:.2f} mm"
 
 
 def test_a_new_experiment_registers_with_its_own_section(tmp_path):
@@ -169,7 +171,7 @@ def test_a_new_experiment_registers_with_its_own_section(tmp_path):
         s = load_scenario(path)
         assert isinstance(s.section, _PushSection) and s.section.depth_m == pytest.approx(1.5e-3)
         result = run_scenario(s)
-        assert result.summary["pushed_to_mm"] >= 1.5
+        assert result.summary.extra["pushed_to_mm"] >= 1.5
         assert s.to_dict()["push"] == {"depth_mm": 1.5}
         with pytest.raises(screwbench.ConfigError, match="push.depth_mm: must be > 0"):
             load_scenario(path, ["push.depth_mm=-1"])

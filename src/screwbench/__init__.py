@@ -5,7 +5,7 @@ The public API::
     import screwbench as sb
     scenario = sb.load_scenario("scenarios/table5.yaml", ["controller.strategy=screw"])
     result = sb.run_scenario(scenario)
-    result.summary["mean_fz_window_n"]
+    result.summary.mean_fz_window_n
 
 `docs/architecture.md` says which module does what.
 """

@@ -41,15 +41,15 @@ def test_a_tight_fit_is_valid_under_error_control_and_its_decisions_are_determin
     # with MuJoCo 4.1 (a chaotic draw: 4.2 does not; the constructed event below is the test
     # of the mechanism that no engine version changes).
     a, b = _run(TIGHT), _run(TIGHT)
-    s = a.summary
-    assert s["valid"] and s["status"] == "inserted"
-    assert s["max_penetration_mm"] * 1e-3 <= PENETRATION_LIMIT_M
-    assert s["refined_periods"] > 0 and s["unresolved_periods"] == 0
-    lo, hi = s["refined_depth_range_mm"]
+    s, refined = a.summary, a.summary.refinement
+    assert s.is_valid and s.status == "inserted"
+    assert s.max_penetration_mm * 1e-3 <= PENETRATION_LIMIT_M
+    assert refined.refined_periods > 0 and refined.unresolved_periods == 0
+    lo, hi = refined.refined_depth_range_mm
     assert 0 < lo <= hi <= 10.5  # where the step was refined: in the bore
     # every control period is counted once, at the step it was kept at: one row each
-    assert sum(s["periods_by_halvings"]) == len(a.table)
-    assert s["refined_periods"] >= s["tripped_periods"] > 0
+    assert sum(refined.periods_by_halvings) == len(a.table)
+    assert refined.refined_periods >= refined.tripped_periods > 0
     np.testing.assert_array_equal(a.table, b.table)  # the same inputs, the same decisions
 
 
@@ -57,7 +57,7 @@ def test_where_nothing_trips_the_run_is_the_run_without_error_control_bit_for_bi
     # (about 3 s) A Table 5 draw: its contacts stay at 0.7 um, under the 2 um trip.
     short = ["run.depth_mm=6", "run.window_mm=[4,6]"]
     on, off = _run(short), _run([*short, OFF])
-    assert on.summary["refined_periods"] == 0
+    assert on.summary.refinement.refined_periods == 0
     np.testing.assert_array_equal(on.table, off.table)
 
 

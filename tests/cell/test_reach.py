@@ -131,8 +131,8 @@ def test_a_peg_that_outruns_its_selection_steps_the_period_again(monkeypatch):
     monkeypatch.setattr(reach, "TAU_FLOOR_M", 0.0)
     monkeypatch.setattr(reach, "MOTION_SAFETY", 0.0)
     pruned, full = _both(["run.seed=1", "controller.strategy=screw", "controller.r_over_h=2"])
-    assert pruned.summary["periods_repeated"] > 0
-    assert full.summary["periods_repeated"] == 0
+    assert pruned.summary.periods_repeated > 0
+    assert full.summary.periods_repeated == 0
     assert np.array_equal(pruned.table, full.table)
 
 

@@ -49,7 +49,7 @@ def test_a_half_millimetre_offset_crosses_the_chamfers_with_a_force_peak(offset_
 def test_a_three_millimetre_offset_lands_on_the_top_face_and_is_missed(offset_runs):
     run = offset_runs[3.0]
     assert run.status == "missed" and "top face" in run.reason
-    assert run.summary["depth_reached_mm"] < -0.95  # the top face is 1 mm above depth 0
+    assert run.summary.depth_reached_mm < -0.95  # the top face is 1 mm above depth 0
     pen_um = 1e3 * run.table[:, PENETRATION]
     touch = np.flatnonzero(pen_um > 0)[0]
     # Pressed at -93 N it stays below 2 um; the landing's first sample is deeper by what a 2 ms

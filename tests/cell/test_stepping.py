@@ -51,7 +51,7 @@ def test_a_run_s_mujoco_warnings_go_to_its_summary(tmp_path, monkeypatch, capfd)
     monkeypatch.setattr(Clearance, "run", run_with_a_warning)
     overrides = ["run.depth_mm=1", "run.window_mm=[0,1]"]
     result = run_scenario(load_scenario(SCENARIOS / "table5.yaml", overrides))
-    assert any("unstable" in m for m in result.summary["mujoco_warnings"])
+    assert any("unstable" in m for m in result.summary.checks.mujoco_warnings)
     assert list(tmp_path.iterdir()) == [] and "unstable" not in capfd.readouterr().out
 
 

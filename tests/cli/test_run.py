@@ -170,17 +170,21 @@ def test_bad_input_is_refused_before_anything_is_simulated(tmp_path, monkeypatch
 def test_a_run_that_ended_before_its_window_says_it_measured_nothing():
     from screwbench.cli.run import result_line
     from screwbench.scenario import load_scenario
+    from screwbench.sim.summary import RunSummary
 
     scenario = load_scenario(ROOT / "scenarios" / "table5.yaml")
-    summary = {
+    tree = {
         "status": "aborted",
         "reason": "MuJoCo warning: bad inertia",
         "depth_reached_mm": 0.5,
         "mean_fz_window_n": None,
         "window_samples": 0,
         "realtime_factor": 8.0,
+        "scenario": scenario.to_dict(),
     }
-    line = result_line(scenario, summary)  # (it was "mean F_z in 22-28 mm = - N")
+    line = result_line(scenario, RunSummary.from_json_dict(tree))  # (not "mean F_z ... = - N")
     assert line == "depth 0.50 mm, no window reached (22-28 mm): nothing measured"
-    reached = dict(summary, status="inserted", mean_fz_window_n=-9.5, window_samples=400)
+    reached = RunSummary.from_json_dict(
+        dict(tree, status="inserted", mean_fz_window_n=-9.5, window_samples=400)
+    )
     assert "mean F_z in 22-28 mm = -9.500 N" in result_line(scenario, reached)

@@ -44,13 +44,13 @@ def runs():
 
 def test_a_spin_follows_eq9_and_turns_depth_over_h(runs):
     lin, spin = runs["linear"], runs["spin"]
-    assert lin.status == spin.status == "inserted" and spin.summary["valid"]
-    ratio = spin.summary["mean_fz_window_n"] / lin.summary["mean_fz_window_n"]
+    assert lin.status == spin.status == "inserted" and spin.summary.is_valid
+    ratio = spin.summary.mean_fz_window_n / lin.summary.mean_fz_window_n
     assert 100 * ratio == pytest.approx(100 * theory.axial_force_ratio(1.0), abs=3.0)
     # It turns from the mouth on (Eq. 42's start, the same for the spin) by the depth over h.
     q6 = spin.table[:, Q][:, 5]
     cell = spin.cell.config
-    travel = spin.summary["depth_reached_mm"] * 1e-3 + cell.chamfer_depth_m
+    travel = spin.summary.depth_reached_mm * 1e-3 + cell.chamfer_depth_m
     h = 0.5 * cell.peg_diameter_m / 1.0
     assert q6[-1] - q6[0] == pytest.approx(travel / h, rel=0.02)
     assert math.degrees(q6[-1] - q6[0]) > 100  # no reversal: the screw's stays within +-2 deg

@@ -5,10 +5,13 @@ from __future__ import annotations
 import pytest
 
 from screwbench.experiments.base import has_window_fz, paired_by_seed
+from screwbench.sim.summary import InsertionSummary, RunSummary
 
 
-def _summary(seed: int, fz: float | None, valid: bool = True) -> dict:
-    return {"scenario": {"run": {"seed": seed}}, "mean_fz_window_n": fz, "valid": valid}
+def _summary(seed: int, fz: float | None, valid: bool = True) -> InsertionSummary:
+    tree = {"status": "inserted", "reason": "", "scenario": {"run": {"seed": seed}},
+            "mean_fz_window_n": fz, "valid": valid}  # fmt: skip
+    return RunSummary.from_json_dict(tree)
 
 
 def test_only_repeats_usable_in_both_strategies_are_paired_in_seed_order():
@@ -21,13 +24,11 @@ def test_only_repeats_usable_in_both_strategies_are_paired_in_seed_order():
         _summary(4, -6.0),  # no linear run with this seed
     ]
     pairs = paired_by_seed(screw, linear)
-    assert [
-        (lin["scenario"]["run"]["seed"], scr["scenario"]["run"]["seed"]) for lin, scr in pairs
-    ] == [
+    assert [(lin.scenario["run"]["seed"], scr.scenario["run"]["seed"]) for lin, scr in pairs] == [
         (0, 0),
         (1, 1),
     ]
-    ratios = [scr["mean_fz_window_n"] / lin["mean_fz_window_n"] for lin, scr in pairs]
+    ratios = [scr.mean_fz_window_n / lin.mean_fz_window_n for lin, scr in pairs]
     assert ratios == pytest.approx([8 / 11, 9 / 12])
 
 

@@ -14,6 +14,7 @@ from screwbench import paper, run_scenario, theory
 from screwbench.planner import check, plan
 from screwbench.scenario import load_scenario
 from screwbench.scenario.planning import plan_inputs
+from screwbench.sim.summary import RunSummary
 from screwbench.studies.grid import run_grid
 
 SCENARIO = SCENARIOS / "table5.yaml"
@@ -43,9 +44,7 @@ COULOMB_TOLERANCE = 0.03
 
 def _coulomb_ratio(summary):
     """-F_z / (mu sum N) over the window of a linear run: 1 for Coulomb's sliding friction."""
-    return -summary["mean_fz_window_n"] / (
-        TABLE5_FRICTION * summary["mean_contact_normal_window_n"]
-    )
+    return -summary.mean_fz_window_n / (TABLE5_FRICTION * summary.mean_contact_normal_window_n)
 
 
 @pytest.fixture(scope="module")
@@ -54,7 +53,10 @@ def study(tmp_path_factory):
     out = tmp_path_factory.mktemp("speeds")
     grid = {"controller.insertion_speed_mm_s": SPEEDS, "controller.r_over_h": [0, *R_OVER_H]}
     rows = run_grid(SCENARIO, grid, out, repeats=5, workers=2).rows
-    summaries = [json.loads(p.read_text()) for p in (out / "runs").glob("*/summary.json")]
+    summaries = [
+        RunSummary.from_json_dict(json.loads(p.read_text()))
+        for p in (out / "runs").glob("*/summary.json")
+    ]
     return {(r["insertion_speed_mm_s"], r["r_over_h"]): r for r in rows}, summaries
 
 
@@ -63,9 +65,9 @@ def test_every_run_inserts_without_warnings_or_deep_penetration(study):
     _, summaries = study
     assert len(summaries) == 5 * 5 * len(SPEEDS)
     for s in summaries:
-        assert s["status"] == "inserted", s["reason"]
-        assert s["depth_reached_mm"] >= 30.0
-        assert s["valid"] and s["max_penetration_window_mm"] < 2e-3  # the validity limit
+        assert s.status == "inserted", s.reason
+        assert s.depth_reached_mm >= 30.0
+        assert s.is_valid and s.max_penetration_window_mm < 2e-3  # the validity limit
 
 
 @slow
@@ -86,13 +88,13 @@ def test_linear_force_is_the_papers_and_coulombs_and_speed_is_achieved(study):
     for speed in SPEEDS:
         fz = rows[speed, 0.0]["mean_fz_window_n"]
         assert abs(fz - LINEAR_FZ_N) <= LINEAR_FZ_BAND_N, (speed, fz)
-    linear = [s for s in summaries if s["scenario"]["controller"]["strategy"] == "linear"]
+    linear = [s for s in summaries if s.scenario["controller"]["strategy"] == "linear"]
     assert len(linear) == 5 * len(SPEEDS)
     for s in linear:
-        assert _coulomb_ratio(s) == pytest.approx(1.0, abs=COULOMB_TOLERANCE), s["scenario"]["run"]
+        assert _coulomb_ratio(s) == pytest.approx(1.0, abs=COULOMB_TOLERANCE), s.scenario["run"]
     for s in summaries:
-        v = s["scenario"]["controller"]["insertion_speed_mm_s"]
-        assert s["insertion_speed_mm_s"] == pytest.approx(v, rel=0.01)
+        v = s.scenario["controller"]["insertion_speed_mm_s"]
+        assert s.insertion_speed_mm_s == pytest.approx(v, rel=0.01)
 
 
 @slow
@@ -124,10 +126,10 @@ def test_ten_seeded_repeats_reproduce_table5(tmp_path):
         assert abs(r["diff_pp"]) <= 3.0, r
     fz = {}
     for p in (tmp_path / "runs").glob("*/summary.json"):
-        s = json.loads(p.read_text())
-        c = s["scenario"]["controller"]
+        s = RunSummary.from_json_dict(json.loads(p.read_text()))
+        c = s.scenario["controller"]
         k = 0.0 if c["strategy"] == "linear" else c["r_over_h"]
-        fz[k, s["scenario"]["run"]["seed"]] = s["mean_fz_window_n"]
+        fz[k, s.scenario["run"]["seed"]] = s.mean_fz_window_n
     for k in R_OVER_H:
         paired = [100 * fz[k, i] / fz[0.0, i] for i in range(10)]
         assert max(paired) - min(paired) < 10.0, (k, paired)
@@ -145,7 +147,7 @@ K = 4.0
 
 
 def _lateral(summary):
-    return math.hypot(summary["mean_abs_fx_window_n"], summary["mean_abs_fy_window_n"])
+    return math.hypot(summary.mean_abs_fx_window_n, summary.mean_abs_fy_window_n)
 
 
 @pytest.fixture(scope="module")
@@ -203,14 +205,14 @@ def test_a_row_with_many_left_out_runs_keeps_a_short_note():
     from screwbench.experiments import EXPERIMENTS
 
     def summary(seed, fz, valid=True):
-        return {
+        return RunSummary.from_json_dict({
             "scenario": {"controller": {"strategy": "linear", "r_over_h": 1.0,
                                         "insertion_speed_mm_s": 1.0}, "run": {"seed": seed}},
             "insertion_speed_mm_s": 1.0, "status": "inserted", "valid": valid,
             "invalid_reasons": [] if valid else [f"no contact: mean |F| {0.01 * seed:.3g} N"],
             "mean_fz_window_n": fz, "mean_abs_fx_window_n": 0.1, "mean_abs_fy_window_n": 0.1,
             "warnings": [],
-        }  # fmt: skip
+        })  # fmt: skip
 
     members = [summary(i, -1.0 - 0.001 * i, valid=i >= 90) for i in range(250)]
     rows = EXPERIMENTS.get("clearance").comparison_rows(members)
@@ -224,6 +226,6 @@ def test_a_linear_insertions_force_is_coulomb_friction_on_the_wedges_normal_load
     with Table 5's declared mu = 0.15 within 3 % (`COULOMB_TOLERANCE`), and it is of Table 5's
     -11.12 N within three sd of one drawn repeat (`LINEAR_FZ_SD_N`)."""
     s = run_scenario(load_scenario(TABLE5, ["run.depth_mm=28"])).summary
-    assert s["status"] == "inserted" and s["valid"], s["reason"]
+    assert s.status == "inserted" and s.is_valid, s.reason
     assert _coulomb_ratio(s) == pytest.approx(1.0, abs=COULOMB_TOLERANCE)
-    assert abs(s["mean_fz_window_n"] - LINEAR_FZ_N) <= 3 * LINEAR_FZ_SD_N
+    assert abs(s.mean_fz_window_n - LINEAR_FZ_N) <= 3 * LINEAR_FZ_SD_N

@@ -11,6 +11,7 @@ from conftest import SCENARIOS
 from screwbench import run_scenario
 from screwbench.experiments.point_contact import calibrate_theta0, contact_forces, eq40_matrix
 from screwbench.scenario import load_scenario
+from screwbench.sim.summary import PointContactSummary
 
 TABLE1 = [0.3, 0.6, 1.0, 1.2, 1.5, 2.0, 3.0, 4.0]
 TABLE2 = {  # setting -> scenario
@@ -54,25 +55,25 @@ def _bench(file: str, k: float) -> dict:
     return run_scenario(scenario).summary
 
 
-def _check(summary: dict, k: float) -> None:
-    mu = summary["scenario"]["cell"]["friction"]
-    a = summary["scenario"]["cell"]["friction_anisotropy"]  # mu along the lay / mu across
-    k_edge = summary["k_theory"]  # Eq. 12's k of the edge contact (h -> h cos(beta0))
-    assert summary["status"] == "completed"
+def _check(summary: PointContactSummary, k: float) -> None:
+    mu = summary.scenario["cell"]["friction"]
+    a = summary.scenario["cell"]["friction_anisotropy"]  # mu along the lay / mu across
+    k_edge = summary.k_theory  # Eq. 12's k of the edge contact (h -> h cos(beta0))
+    assert summary.status == "completed"
     # The orthotropic law (mu across = mu, along = a mu; maximum dissipation on the ellipse):
     # k' = a^2 k, mu_a = mu / sqrt(1 + (a k)^2), mu_t = a^2 k mu / sqrt(1 + (a k)^2); with
     # a = 1 these are Eq. 12 and Eq. 10. Measured with the stiff arm and gripper: k'/k 1.01-1.04
     # of a^2 (mu_a up to 3.5 % under, mu_t on the law: the push of the stiff chain through the
     # edge tilts the peg on the plane; docs/experiments.md). Paper's k'/k: 87-103 %.
     root = math.sqrt(1 + (a * k_edge) ** 2)
-    assert 0.97 <= summary["k_measured"] / (a * a * k_edge) <= 1.06
-    assert summary["mu_a"] == pytest.approx(mu / root, rel=0.05)
-    assert summary["mu_t"] == pytest.approx(a * a * k_edge * mu / root, rel=0.03)
+    assert 0.97 <= summary.k_measured / (a * a * k_edge) <= 1.06
+    assert summary.mu_a == pytest.approx(mu / root, rel=0.05)
+    assert summary.mu_t == pytest.approx(a * a * k_edge * mu / root, rel=0.03)
     # The linear stage measures mu itself; N is about the push the servos were set up for
     # (the set-point assumes the contact at the tool point, not at the edge: measured +12-16 %).
-    assert summary["mu_linear"] == pytest.approx(mu, rel=0.01)
-    assert summary["normal_n"] == pytest.approx(20.0, rel=0.2)
-    assert summary["max_penetration_mm"] < 0.005
+    assert summary.mu_linear == pytest.approx(mu, rel=0.01)
+    assert summary.normal_n == pytest.approx(20.0, rel=0.2)
+    assert summary.max_penetration_mm < 0.005
 
 
 @pytest.mark.parametrize("k", [0.3, 3.0])

@@ -12,13 +12,14 @@ import pytest
 from screwbench.experiments.clearance import Clearance, ratio_figure
 from screwbench.outputs.plots import contact_onset_mm, plot_ratio_vs_r_over_h
 from screwbench.sim.result import COLUMNS, DEPTH, FZ
+from screwbench.sim.summary import RunSummary
 
 LINEAR_FZ = {0: -10.0, 1: -11.0, 2: -12.0}  # per seed
 SCREW_FZ = {1.0: {0: -7.0, 1: -8.0, 2: -8.5}, 2.0: {0: -5.0, 1: -5.5, 2: -6.5}}
 
 
 def _summary(strategy, k, seed, fz, speed=1.0, friction=0.15, peg_mm=29.96):
-    return {
+    return RunSummary.from_json_dict({
         "scenario": {
             "cell": {"friction": friction, "peg_diameter_mm": peg_mm, "hole_diameter_mm": 30.0},
             "controller": {"strategy": strategy, "r_over_h": k, "insertion_speed_mm_s": speed,
@@ -28,7 +29,7 @@ def _summary(strategy, k, seed, fz, speed=1.0, friction=0.15, peg_mm=29.96):
         "insertion_speed_mm_s": speed, "status": "inserted", "valid": True, "warnings": [],
         "invalid_reasons": [], "mean_fz_window_n": fz, "mean_abs_fx_window_n": 0.1,
         "mean_abs_fy_window_n": 0.1,
-    }  # fmt: skip
+    })  # fmt: skip
 
 
 def _runs(speed=1.0, friction=0.15, peg_mm=29.96):

@@ -61,7 +61,7 @@ def test_the_summary_records_the_draw_the_cell_was_built_with():
     scenario = load_scenario(
         SCENARIOS / "table5.yaml", [*DRAWS, "run.seed=3", "run.depth_mm=1", "run.window_mm=[0, 1]"]
     )
-    record = run_scenario(scenario).summary["hole_pose_error"]
+    record = run_scenario(scenario).summary.hole_pose_error
     cell = build_cell(scenario.cell_config())
     # The hole's axis in the built cell is tilted by the recorded angle from the nominal one.
     z, z0 = cell.T_world_hole[:3, 2], cell.T_world_hole_nominal[:3, 2]

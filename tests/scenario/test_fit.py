@@ -54,9 +54,9 @@ def test_a_run_records_the_diameters_it_drew(tmp_path):
     scenario = load_scenario(TABLE5, ["cell.fit=H7/g6", "run.seed=2", *SHORT])
     cell = scenario.cell_config()
     summary = run_scenario(scenario).summary
-    assert summary["hole_diameter_mm"] == pytest.approx(1e3 * cell.hole_diameter_m, abs=1e-9)
-    assert summary["peg_diameter_mm"] == pytest.approx(1e3 * cell.peg_diameter_m, abs=1e-9)
-    assert summary["peg_diameter_mm"] != 29.96  # drawn, not the file's
+    assert summary.hole_diameter_mm == pytest.approx(1e3 * cell.hole_diameter_m, abs=1e-9)
+    assert summary.peg_diameter_mm == pytest.approx(1e3 * cell.peg_diameter_m, abs=1e-9)
+    assert summary.peg_diameter_mm != 29.96  # drawn, not the file's
 
 
 @pytest.mark.parametrize("fit", ["H7/g6", "H7/f7"])

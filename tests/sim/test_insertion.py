@@ -13,10 +13,11 @@ from screwbench.control import ScrewTerm
 from screwbench.outputs.timeseries import write_table
 from screwbench.scenario import load_scenario
 from screwbench.sim.result import COLUMN, DEPTH
+from screwbench.sim.summary import RunSummary
 from screwbench.theory import axial_force_ratio as theory_ratio
 
 
-def _fz(overrides: list[str], must_insert: bool = True) -> dict:
+def _fz(overrides: list[str], must_insert: bool = True) -> RunSummary:
     result = run_scenario(load_scenario(SCENARIOS / "table5.yaml", overrides))
     if must_insert:
         assert result.status == "inserted", result.reason
@@ -28,14 +29,14 @@ def linear_summary():
     return _fz([])
 
 
-def _ratio(linear: dict, overrides: list[str]) -> float:
+def _ratio(linear: RunSummary, overrides: list[str]) -> float:
     screw = _fz(["controller.strategy=screw", *overrides])
-    return screw["mean_fz_window_n"] / linear["mean_fz_window_n"]
+    return screw.mean_fz_window_n / linear.mean_fz_window_n
 
 
 def test_friction_ratio_regression(linear_summary):
     """CI regression: R'_Fz of the Table 5 setup at r/h = 1 within 3 pp of Eq. 9."""
-    assert -20.0 <= linear_summary["mean_fz_window_n"] <= -5.0
+    assert -20.0 <= linear_summary.mean_fz_window_n <= -5.0
     ratio = _ratio(linear_summary, ["controller.r_over_h=1"])
     assert abs(ratio - theory_ratio(1.0)) <= 0.03
 
@@ -48,10 +49,10 @@ def test_regression_catches_a_pyramidal_cone():
         ["cell.cone=pyramidal", "controller.strategy=screw", "controller.r_over_h=1"],
         must_insert=False,
     )
-    inserted = linear["status"] == screw["status"] == "inserted"
+    inserted = linear.status == screw.status == "inserted"
     assert (
         not inserted
-        or abs(screw["mean_fz_window_n"] / linear["mean_fz_window_n"] - theory_ratio(1.0)) > 0.03
+        or abs(screw.mean_fz_window_n / linear.mean_fz_window_n - theory_ratio(1.0)) > 0.03
     )
 
 
@@ -86,7 +87,7 @@ def test_same_scenario_and_seed_give_identical_timeseries(tmp_path):
 def test_a_tilted_hole_jams_linear_insertion():
     result = run_scenario(load_scenario(SCENARIOS / "jam_linear.yaml"))
     assert result.status == "jammed"
-    assert 0 < result.summary["depth_reached_mm"] < 30
+    assert 0 < result.summary.depth_reached_mm < 30
     assert "depth" in result.reason or "mm" in result.reason
 
 
@@ -107,10 +108,10 @@ def test_summary_has_the_contract_keys(linear_summary):
         "realtime_factor",
         "scenario",
     ):
-        assert key in linear_summary
-    assert linear_summary["insertion_speed_mm_s"] == pytest.approx(1.0, rel=0.01)
-    assert linear_summary["max_penetration_mm"] < 0.1 * 0.02  # < 10 % of radial clearance
-    assert math.isfinite(linear_summary["realtime_factor"])
+        assert key in linear_summary.to_json_dict()
+    assert linear_summary.insertion_speed_mm_s == pytest.approx(1.0, rel=0.01)
+    assert linear_summary.max_penetration_mm < 0.1 * 0.02  # < 10 % of radial clearance
+    assert math.isfinite(linear_summary.realtime_factor)
 
 
 def test_protective_stop_aborts_the_run():

@@ -14,6 +14,7 @@ from conftest import SCENARIOS, one_line_error, run_cli
 from screwbench import build_cell, load_scenario, run_scenario
 from screwbench.control import loop_gain
 from screwbench.experiments.clearance import Clearance
+from screwbench.sim.summary import InsertionSummary, RunSummary
 from screwbench.sim.validity import (
     PASS_THROUGH,
     UnstableLoopError,
@@ -72,8 +73,13 @@ def test_an_unstable_loop_is_refused_before_anything_runs(tmp_path):
 def test_a_loop_gain_above_one_is_a_warning():
     speed = 1.5 / _gain_at(1)  # a gain of 1.5
     s = run_scenario(load_scenario(TABLE5, [f"controller.insertion_speed_mm_s={speed}"])).summary
-    assert 1.0 <= s["loop_gain_max"] < 2.0
-    assert s["valid"] and any("loop gain" in w for w in s["warnings"])
+    assert 1.0 <= s.loop_gain_max < 2.0
+    assert s.is_valid and any("loop gain" in w for w in s.warnings)
+
+
+def _insertion(tree: dict) -> InsertionSummary:
+    """An insertion's summary with these summary.json keys."""
+    return RunSummary.from_json_dict({"status": "jammed", "reason": "", "scenario": {}, **tree})
 
 
 def test_penetration_beyond_the_converged_contact_is_invalid_in_the_window_and_outside():
@@ -82,7 +88,7 @@ def test_penetration_beyond_the_converged_contact_is_invalid_in_the_window_and_o
     for clearance_m in (1e-6, 20e-6):
         inside = {**base, "max_penetration_mm": 2.5e-3, "max_penetration_window_mm": 2.5e-3}
         warnings, invalid = insertion_validity(
-            inside, radial_clearance_m=clearance_m, force_noise_std_n=0
+            _insertion(inside), radial_clearance_m=clearance_m, force_noise_std_n=0
         )
         assert invalid == [
             "penetration 2.5 um in the window > 2 um (the converged contact's limit, "
@@ -90,7 +96,9 @@ def test_penetration_beyond_the_converged_contact_is_invalid_in_the_window_and_o
         ]
         assert not warnings
         shallow = {**base, "max_penetration_mm": 6e-4, "max_penetration_window_mm": 6e-4}
-        assert insertion_validity(shallow, radial_clearance_m=clearance_m, force_noise_std_n=0) == (
+        assert insertion_validity(
+            _insertion(shallow), radial_clearance_m=clearance_m, force_noise_std_n=0
+        ) == (
             [],
             [],
         )
@@ -100,8 +108,10 @@ def test_penetration_beyond_the_converged_contact_is_invalid_in_the_window_and_o
         "max_penetration_window_mm": 1e-3,
         "max_penetration_depth_mm": 0.6,
     }
-    warnings, invalid = insertion_validity(outside, radial_clearance_m=20e-6, force_noise_std_n=0)
-    assert passed_through({"invalid_reasons": invalid}) and not warnings
+    warnings, invalid = insertion_validity(
+        _insertion(outside), radial_clearance_m=20e-6, force_noise_std_n=0
+    )
+    assert passed_through(invalid) and not warnings
     assert "5 um into a wall at depth 0.60 mm" in invalid[0]
 
 
@@ -109,8 +119,8 @@ def test_a_peg_in_a_1_um_clearance_jams_within_the_converged_contact():
     # 0.002 mm of diametral clearance: 1 um of radial play; a loaded contact sinks below 1 um
     # (the converged contact), so the jam is a result, not a numerical artefact.
     s = run_scenario(load_scenario(TABLE5, ["cell.hole_diameter_mm=29.962"])).summary
-    assert s["status"] == "jammed" and s["max_penetration_window_mm"] is None
-    assert s["max_penetration_mm"] < 2e-3 and s["valid"]
+    assert s.status == "jammed" and s.max_penetration_window_mm is None
+    assert s.max_penetration_mm < 2e-3 and s.is_valid
 
 
 def test_no_contact_in_the_window_is_invalid_and_never_a_ratio():
@@ -124,9 +134,9 @@ def test_no_contact_in_the_window_is_invalid_and_never_a_ratio():
         load_scenario(TABLE5, [*free, "controller.strategy=screw", "controller.r_over_h=1"])
     ).summary
     for s in (lin, scr):
-        assert not s["valid"] and "no contact" in s["invalid_reasons"][0]
-        assert s["mean_abs_force_window_n"] < contact_threshold_n(
-            0.05, s["window_samples"], math.hypot(0.03, 0.002 * s["sim_time_s"])
+        assert not s.is_valid and "no contact" in s.invalid_reasons[0]
+        assert s.mean_abs_force_window_n < contact_threshold_n(
+            0.05, s.window_samples, math.hypot(0.03, 0.002 * s.sim_time_s)
         )
     rows = Clearance().comparison_rows([lin, scr])
     assert [r["ratio_pct"] for r in rows] == [None, None]
@@ -149,30 +159,37 @@ def test_the_contact_threshold_is_the_noise_of_the_window_mean():
 def test_a_penetration_deeper_than_the_converged_contact_is_not_a_result():
     base = {"mean_abs_force_window_n": 10.0, "window_samples": 500, "loop_gain_max": 0.2}
     deep = {**base, "max_penetration_mm": 0.03, "max_penetration_depth_mm": 0.6}
-    warnings, invalid = insertion_validity(deep, radial_clearance_m=20e-6, force_noise_std_n=0)
+    warnings, invalid = insertion_validity(
+        _insertion(deep), radial_clearance_m=20e-6, force_noise_std_n=0
+    )
     assert len(invalid) == 1 and invalid[0].startswith(PASS_THROUGH) and "0.60 mm" in invalid[0]
-    assert passed_through({"invalid_reasons": invalid})
+    assert passed_through(invalid)
     # The limit is the converged contact's 2 um whatever the clearance: 7.6 um outside the
     # window at a 10 um radial clearance (a stall a finer step inserts, issue 36) is not a
     # result, and no warning says the window was not affected.
     for clearance_m in (10e-6, 20e-6, 200e-6):
         stall = {**deep, "max_penetration_mm": 0.0076}
         warnings, invalid = insertion_validity(
-            stall, radial_clearance_m=clearance_m, force_noise_std_n=0
+            _insertion(stall), radial_clearance_m=clearance_m, force_noise_std_n=0
         )
-        assert passed_through({"invalid_reasons": invalid}) and not warnings
+        assert passed_through(invalid) and not warnings
     within = {**deep, "max_penetration_mm": 0.0019}
-    assert insertion_validity(within, radial_clearance_m=10e-6, force_noise_std_n=0) == ([], [])
+    assert insertion_validity(
+        _insertion(within), radial_clearance_m=10e-6, force_noise_std_n=0
+    ) == ([], [])
     # A period the error control could not bring within its trip is not a result either.
     unresolved = {**within, "unresolved_periods": 2}
-    _, invalid = insertion_validity(unresolved, radial_clearance_m=10e-6, force_noise_std_n=0)
-    assert passed_through({"invalid_reasons": invalid}) and "2 control periods" in invalid[0]
+    _, invalid = insertion_validity(
+        _insertion(unresolved), radial_clearance_m=10e-6, force_noise_std_n=0
+    )
+    assert passed_through(invalid) and "2 control periods" in invalid[0]
     # Runs whose contact passed through are left out of a success rate, and counted.
     rows = [
         {"variant": "linear", "t": 1.0, "status": "jammed", "depth_reached_mm": 2.0,
-         "summary": "{}"},
+         "summary": json.dumps({"status": "jammed", "scenario": {}})},
         {"variant": "linear", "t": 1.0, "status": "aborted", "depth_reached_mm": 0.5,
-         "summary": json.dumps({"invalid_reasons": [f"{PASS_THROUGH}: ..."]})},
+         "summary": json.dumps({"status": "aborted", "scenario": {}, "valid": False,
+                                "invalid_reasons": [f"{PASS_THROUGH}: ..."]})},
     ]  # fmt: skip
     (b,) = success_rates(rows, "t", np.array([0.5, 1.5]))["linear"]
     assert b["runs"] == 1 and b["passed_through"] == 1 and b["success_rate"] == 0
@@ -195,7 +212,7 @@ UNIFORM_STEP = "run.mouth_timestep_ms=null"
 NO_CONTROL = "run.error_control=false"
 
 
-def _jam_draw(*extra: str) -> dict:
+def _jam_draw(*extra: str) -> InsertionSummary:
     return run_scenario(load_scenario(SCENARIOS / "table5.yaml", [*JAM_DRAW, *extra])).summary
 
 
@@ -204,12 +221,13 @@ def test_a_chamfer_crossing_that_passes_through_is_said_and_the_error_control_re
     # edge round by 0.3 um (mj_geomDistance), the next step carried the pressed peg, free,
     # 24 um into the edge, and the contacts it then made threw it through the wall.
     coarse = _jam_draw(NO_CONTROL)
-    assert passed_through(coarse) and not coarse["valid"]
-    assert "run.error_control" in " ".join(coarse["invalid_reasons"])
+    assert passed_through(coarse.invalid_reasons) and not coarse.is_valid
+    assert "run.error_control" in " ".join(coarse.invalid_reasons)
     controlled = _jam_draw()
-    assert not passed_through(controlled) and controlled["max_penetration_mm"] <= 0.002
-    assert controlled["refined_periods"] > 0 and controlled["unresolved_periods"] == 0
-    lo, hi = controlled["refined_depth_range_mm"]
+    assert not passed_through(controlled.invalid_reasons) and controlled.max_penetration_mm <= 0.002
+    assert controlled.refinement.refined_periods > 0
+    assert controlled.refinement.unresolved_periods == 0
+    lo, hi = controlled.refinement.refined_depth_range_mm
     assert -1.5 < lo <= hi < 3  # refined in the chamfer crossing, the run's 3 mm
     # (The fixed 0.125 ms mouth step of issue 24 resolves this draw with MuJoCo 4.1 but not 4.2,
     # whose wedge sinks 10 um at it: its contact keeps the coarse step's time constant.)
@@ -219,6 +237,6 @@ def test_a_chamfer_crossing_that_passes_through_is_said_and_the_error_control_re
 def test_a_uniformly_finer_step_and_libccd_also_resolve_the_crossing():
     # (about 25 s)
     fine = _jam_draw(UNIFORM_STEP, NO_CONTROL, "run.timestep_ms=0.25")
-    assert not passed_through(fine) and fine["max_penetration_mm"] < 0.005
+    assert not passed_through(fine.invalid_reasons) and fine.max_penetration_mm < 0.005
     mpr = _jam_draw(UNIFORM_STEP, NO_CONTROL, "cell.contact.native_ccd=false")
-    assert not passed_through(mpr) and mpr["max_penetration_mm"] < 0.005
+    assert not passed_through(mpr.invalid_reasons) and mpr.max_penetration_mm < 0.005

@@ -139,7 +139,7 @@ def test_a_screwbench_run_folder_is_a_log(tmp_path):
     folder = tmp_path / "screw_run"
     write_run(result, folder, ["summary", "timeseries"])
     log = read_log(folder / "timeseries.csv", window_mm=(1.0, 2.0))
-    assert log.controller == result.summary["scenario"]["controller"]
+    assert log.controller == result.summary.scenario["controller"]
     assert log.controller["strategy"] == "screw" and log.label == "screw_run"
     np.testing.assert_allclose(log.wrench, result.table[:, WRENCH], rtol=1e-9, atol=1e-12)
     np.testing.assert_allclose(log.depth_mm, result.table[:, COLUMNS.index("depth_mm")])

@@ -9,6 +9,7 @@ import pytest
 
 from screwbench.errors import ConfigError
 from screwbench.outputs.plots import setting_differences
+from screwbench.sim.summary import RunSummary
 from screwbench.studies.compare import RunRecord, write_comparison
 
 
@@ -26,7 +27,7 @@ def _record(name, strategy, k, friction=0.15, seed=0, speed=1.0, diameter=30.0):
         "insertion_speed_mm_s": speed, "mean_fz_window_n": -10.0 + k,
         "mean_abs_fx_window_n": 0.1, "mean_abs_fy_window_n": 0.1,
     }  # fmt: skip
-    return RunRecord(Path("runs") / name, summary)
+    return RunRecord(Path("runs") / name, RunSummary.from_json_dict(summary))
 
 
 def test_strategy_speed_seed_and_name_are_not_a_different_setting():

@@ -48,12 +48,12 @@ def test_a_tilt_that_jams_linear_insertion_makes_the_driven_screw_slip_in_the_gr
     }
     for name in ("linear", "eq42_actual"):
         r = results[name]
-        assert r.status == "jammed" and r.summary["depth_reached_mm"] < 3.0, (name, r.reason)
+        assert r.status == "jammed" and r.summary.depth_reached_mm < 3.0, (name, r.reason)
     screw = results["screw"]
     limit = screw.cell.config.tool.grip_torque_nm
-    assert screw.status == "jammed" and screw.summary["depth_reached_mm"] < 3.0, screw.reason
-    assert screw.summary["max_abs_grip_slip_deg"] > 0.5  # the peg turned in the fingers
-    assert screw.summary["max_abs_mz_nm"] < limit + 0.2  # (sensor noise and sampling)
+    assert screw.status == "jammed" and screw.summary.depth_reached_mm < 3.0, screw.reason
+    assert screw.summary.max_abs_grip_slip_deg > 0.5  # the peg turned in the fingers
+    assert screw.summary.max_abs_mz_nm < limit + 0.2  # (sensor noise and sampling)
 
 
 @pytest.mark.slow

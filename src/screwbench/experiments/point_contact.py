@@ -28,6 +28,7 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
+import matplotlib.pyplot as plt
 import numpy as np
 
 from screwbench import theory
@@ -36,7 +37,6 @@ from screwbench.cell.motion import press_offset, ramped_travel, rotation_matrix
 from screwbench.cell.probe import place_tool
 from screwbench.cell.stepping import Stepper
 from screwbench.experiments.base import ComparisonRow, Experiment, Progress, number
-from screwbench.outputs.plots import plt
 from screwbench.scenario.model import ExperimentSection, Scenario
 from screwbench.sim.result import (
     COLUMNS,
@@ -124,7 +124,8 @@ def calibrate_theta0(force_linear: np.ndarray) -> float:
 
 def contact_forces(force: np.ndarray, beta0_rad: float, theta0_rad: float) -> np.ndarray:
     """(N, f_a, f_t) from a measured force by Eq. 40."""
-    return np.linalg.solve(eq40_matrix(beta0_rad, theta0_rad), force)
+    forces: np.ndarray = np.linalg.solve(eq40_matrix(beta0_rad, theta0_rad), force)
+    return forces
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -185,7 +186,7 @@ class _Bench:
         )
         return T
 
-    def run(self, progress: Progress | None):
+    def run(self, progress: Progress | None) -> tuple[str, str, np.ndarray, np.ndarray, np.ndarray]:
         """Settle, linear stage, screw stage: (status, reason, table, stage, forces)."""
         cell, data, st = self.cell, self.data, self.stages
         n_periods = int(round(st.t_end_s / st.period_s))
@@ -295,7 +296,8 @@ def _eq40(
     t = table[:, TIME]
 
     def steady(which: int, start: float) -> np.ndarray:
-        return (stage == which) & (t >= start + pc.discard_fraction * st.stage_s)
+        mask: np.ndarray = (stage == which) & (t >= start + pc.discard_fraction * st.stage_s)
+        return mask
 
     linear, screw = steady(1, st.t_linear_s), steady(2, st.t_screw_s)
     if not linear.any() or not screw.any():

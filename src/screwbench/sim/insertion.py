@@ -91,7 +91,7 @@ class InsertionOutcome:
     step_time_s: float
     periods_repeated: int = 0
     steps_taken: int = 0
-    refinement: dict | None = None
+    refinement: dict[str, object] | None = None
 
 
 def run_insertion(

@@ -278,7 +278,7 @@ class InsertionSummary(RunSummary):
     built (the hole's pose error, the diameters) and what stepping it cost."""
 
     status: str
-    reason: str
+    reason: str = ""
     depth_reached_mm: float | None = None
     mean_fz_window_n: float | None = None
     mean_abs_fx_window_n: float | None = None
@@ -329,7 +329,7 @@ class PointContactSummary(RunSummary):
     12) and, when both stages have steady samples, Eq. 40's measurement."""
 
     status: str
-    reason: str
+    reason: str = ""
     experiment_name: ClassVar[str] = "point_contact"
     beta0_deg: float
     k: float

@@ -16,6 +16,7 @@ from screwbench.control import strategy_for
 from screwbench.errors import ConfigError
 from screwbench.outputs.folders import check_folder
 from screwbench.scenario import load_yaml
+from screwbench.sim.summary import RunSummary
 from screwbench.studies.compare import Comparison, RunRecord, write_comparison
 from screwbench.studies.jobs.job import Job
 from screwbench.studies.jobs.runner import SWEEP_OUTPUTS, run_jobs, validate_jobs
@@ -195,7 +196,7 @@ def run_grid(
         fingerprints=fingerprints,
     )
     records = [
-        RunRecord(out_dir / "runs" / r["name"], json.loads(r["summary"]))
+        RunRecord(out_dir / "runs" / r["name"], RunSummary.from_json_dict(json.loads(r["summary"])))
         for r in rows
         if r["status"] != "failed"
     ]
