@@ -4,18 +4,20 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
 from screwbench.experiments import Progress
 from screwbench.experiments import run_scenario as _run
+from screwbench.json_types import JsonValue
 from screwbench.scenario import Scenario, load_scenario
 from screwbench.sim.result import RunResult
 
 
 def run_scenario(
     scenario: Scenario | str | Path,
-    overrides: list[str] | dict[str, Any] | None = None,
+    overrides: list[str] | Mapping[str, JsonValue] | None = None,
     progress: Progress | None = None,
 ) -> RunResult:
     """Simulate one scenario (`experiments.run_scenario`).
@@ -34,7 +36,10 @@ def run_scenario(
 
 
 def sweep(
-    scenario_path: str | Path, grid: dict[str, Any], out_dir: str | Path, **options: Any
+    scenario_path: str | Path,
+    grid: dict[str, list[JsonValue]],
+    out_dir: str | Path,
+    **options: Any,
 ) -> Any:
     """`screwbench sweep --param`: run the grid into `out_dir` (new, empty, or a sweep folder of
     screwbench's; finished runs reused) and return its comparison as a pandas DataFrame, one

@@ -3,14 +3,30 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
+from typing import TypedDict
 
 import numpy as np
 
 from screwbench import theory
 
 
-def diagram_data(mu: float, depth_m: float, radius_m: float, r_over_h: float) -> dict[str, Any]:
+class DiagramData(TypedDict):
+    """Fig. 7's data (jamming_diagram.json): the friction, depth, radius and r/h, both
+    quadrangles' areas (and their ratio) and vertices (F_x/F_z, M_y/(r F_z))."""
+
+    mu: float
+    mu_a: float
+    depth_mm: float
+    radius_mm: float
+    r_over_h: float
+    area_linear: float
+    area_screw: float
+    area_ratio: float
+    vertices_linear: list[list[float]]
+    vertices_screw: list[list[float]]
+
+
+def diagram_data(mu: float, depth_m: float, radius_m: float, r_over_h: float) -> DiagramData:
     """Areas and vertices of both quadrangles (Eq. 21-25), JSON-ready."""
     linear, screw = theory.jamming_quadrangles(mu, depth_m, radius_m, r_over_h)
     return {
@@ -28,7 +44,7 @@ def diagram_data(mu: float, depth_m: float, radius_m: float, r_over_h: float) ->
 
 
 def plot_diagram(
-    data: dict[str, Any], path: Path, points: list[tuple[str, float, float]] | None = None
+    data: DiagramData, path: Path, points: list[tuple[str, float, float]] | None = None
 ) -> None:
     """Write the PNG: both quadrangles, and (label, F_x/F_z, M_y/(r F_z)) points if given."""
     import matplotlib
@@ -37,11 +53,15 @@ def plot_diagram(
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(6.4, 5.2))
-    for key, style, label in (
-        ("vertices_linear", "k-", f"linear (mu = {data['mu']:g})"),
-        ("vertices_screw", "r--", f"screw r/h = {data['r_over_h']:g} (mu_a = {data['mu_a']:.3g})"),
+    for vertices, style, label in (
+        (data["vertices_linear"], "k-", f"linear (mu = {data['mu']:g})"),
+        (
+            data["vertices_screw"],
+            "r--",
+            f"screw r/h = {data['r_over_h']:g} (mu_a = {data['mu_a']:.3g})",
+        ),
     ):
-        v = np.asarray(data[key])
+        v = np.asarray(vertices)
         closed = np.vstack([v, v[:1]])
         ax.plot(closed[:, 0], closed[:, 1], style, label=label)
     for label, x, y in points or []:

@@ -7,13 +7,19 @@ becomes a field (`sim.summary.RunSummary.from_json_dict`).
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from typing import TypeAlias
 
 JsonScalar: TypeAlias = str | int | float | bool | None
 JsonValue: TypeAlias = JsonScalar | list["JsonValue"] | dict[str, "JsonValue"]
 JsonObject: TypeAlias = dict[str, JsonValue]
 JsonMapping: TypeAlias = Mapping[str, JsonValue]  # a read-only view of a JSON object
+# What may be written as JSON (`json.dumps`): the read-only, covariant spelling, so that a
+# `dict[str, list[float]]` is one (a `JsonObject` holds exactly `JsonValue`s).
+JsonLike: TypeAlias = (
+    str | int | float | bool | None | Sequence["JsonLike"] | Mapping[str, "JsonLike"]
+)
+JsonLikeObject: TypeAlias = Mapping[str, JsonLike]
 
 
 def as_object(value: JsonValue, what: str) -> JsonObject:

@@ -24,6 +24,7 @@ from typing import Any
 
 from screwbench import theory
 from screwbench.errors import ConfigError
+from screwbench.json_types import JsonLikeObject
 
 
 @dataclass(frozen=True)
@@ -71,7 +72,7 @@ class Plan:
     rate_deg_s: float | None = None
     motion_step_mm: float | None = None
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_dict(self) -> JsonLikeObject:
         return asdict(self)
 
 

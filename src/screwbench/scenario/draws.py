@@ -8,13 +8,13 @@ SI): the same distribution as drawing in SI, and the same numbers whatever the u
 from __future__ import annotations
 
 import math
-from typing import Any
 
 import numpy as np
 
 from screwbench.cell import CellConfig
 from screwbench.errors import ConfigError
 from screwbench.iso286 import draw_diameters, fit_limits, has_no_clearance
+from screwbench.json_types import JsonObject
 from screwbench.scenario.sections import Misalignment
 from screwbench.units import to_file, to_si
 
@@ -79,7 +79,7 @@ def fit_diameters_m(cell: CellConfig, seed: int) -> tuple[float, float]:
     return 1e-3 * hole_mm, 1e-3 * peg_mm
 
 
-def pose_error_record(m: Misalignment, seed: int) -> dict[str, Any]:
+def pose_error_record(m: Misalignment, seed: int) -> JsonObject:
     """`hole_pose_error` of summary.json in the scenario's units (what this run drew)."""
     (x, y), tilt, azimuth = hole_pose_error(m, seed)
     return {

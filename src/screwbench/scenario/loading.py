@@ -14,6 +14,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import warnings
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
@@ -25,6 +26,7 @@ from screwbench.errors import (
     ScrewConstraintWarning,
     ShadowedScenarioWarning,
 )
+from screwbench.json_types import JsonValue
 from screwbench.scenario.calibrated import apply_calibrated, parse_key, set_key
 from screwbench.scenario.conversion import from_tree, shown, to_tree
 from screwbench.scenario.model import Scenario
@@ -112,7 +114,7 @@ def scenario_from_dict(tree: dict[str, Any]) -> Scenario:
 
 
 def load_scenario(
-    path: str | Path, overrides: list[str] | dict[str, Any] | None = None
+    path: str | Path, overrides: list[str] | Mapping[str, JsonValue] | None = None
 ) -> Scenario:
     """Read, override and validate a scenario file.
 
@@ -130,7 +132,7 @@ def load_scenario(
             the file, the key path and the problem on one line).
     """
     path = resolve_scenario_path(path)
-    if isinstance(overrides, dict):
+    if isinstance(overrides, Mapping):
         overrides = [f"{k}={json.dumps(v)}" for k, v in overrides.items()]
     text = ""
     try:

@@ -58,7 +58,7 @@ from screwbench.provenance import versions
 from screwbench.scenario import load_scenario
 from screwbench.studies.baseline_schema import BaselineError, tolerance, validate_content
 from screwbench.studies.grid import R_OVER_H, STRATEGY, grid_overrides, grid_size
-from screwbench.studies.jobs.job import Job
+from screwbench.studies.jobs.job import Job, row_text
 from screwbench.studies.jobs.runner import SweepInterruptedError, run_jobs, validate_jobs
 from screwbench.studies.size import check_size
 from screwbench.version import __version__
@@ -194,7 +194,7 @@ def run_in_temp(scenario, jobs, workers, monitor, fingerprints=None) -> dict[str
         raise KeyboardInterrupt from None
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
-    return {r["name"]: r for r in rows}
+    return {row_text(r, "name"): r for r in rows}
 
 
 def _groups(

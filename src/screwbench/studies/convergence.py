@@ -16,12 +16,16 @@ means over the seeds (Table 5's procedure).
 from __future__ import annotations
 
 import json
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import TypedDict
 
 import numpy as np
 
+from screwbench.experiments.base import insertion_summary
+from screwbench.sim.summary import RunSummary
 from screwbench.studies.jobs import Job
+from screwbench.studies.jobs.job import Row, row_number, row_text
 from screwbench.studies.sensitivity import CASES, ratio_of_means_pct
 
 LIMITS = {"ratio_pp": 0.3, "fz_pct": 2.0, "peak_pct": 15.0}
@@ -136,39 +140,65 @@ def convergence_jobs(
     ]
 
 
-def measure(rows: list[dict[str, Any]]) -> dict[str, dict[str, Any]]:
+# One setting's measurement (`measure`).
+SettingMeasure = TypedDict(
+    "SettingMeasure",
+    {
+        "linear_fz_n": float | None,
+        "r/h 1": float | None,
+        "r/h 2": float | None,
+        "chamfer_peak_n": float | None,
+        "max_penetration_um": float,
+        "not_valid": int,
+        "failed": int,
+        "wall_s_per_run": float,
+    },
+)
+
+
+def measure(rows: Sequence[Row]) -> dict[str, SettingMeasure]:
     """Per setting: R'_Fz at r/h 1 and 2 (%), the linear F_z (N), the mean chamfer-crossing
     peak |F| (N), the deepest penetration (um), how many runs were not valid, wall s per run."""
-    by: dict[str, list[dict[str, Any]]] = {}
+    by: dict[str, list[Row]] = {}
     for r in rows:
-        by.setdefault(r["setting"], []).append(r)
+        by.setdefault(row_text(r, "setting"), []).append(r)
     out = {}
     for name, group in by.items():
-        s = {(r["case"], r["seed"]): json.loads(r["summary"]) for r in group if "summary" in r}
+        s = {
+            (row_text(r, "case"), r["seed"]): insertion_summary(
+                RunSummary.from_json_dict(json.loads(row_text(r, "summary")))
+            )
+            for r in group
+            if "summary" in r
+        }
         fz = {
-            case: [v["mean_fz_window_n"] for (c, _), v in s.items() if c == case
-                   and v.get("mean_fz_window_n") is not None]
+            case: [f for (c, _), v in s.items() if c == case
+                   and (f := v.mean_fz_window_n) is not None]
             for case in CASES
         }  # fmt: skip
-        lin = float(np.mean(fz["linear"])) if fz["linear"] else None
-        entry: dict[str, Any] = {"linear_fz_n": lin}
-        for case in ("r/h 1", "r/h 2"):
-            entry[case] = ratio_of_means_pct(fz[case], fz["linear"])
-        peaks = [v["max_force_chamfer_n"] for v in s.values() if v.get("max_force_chamfer_n")]
-        entry["chamfer_peak_n"] = float(np.mean(peaks)) if peaks else None
-        entry["max_penetration_um"] = 1e3 * max(v["max_penetration_mm"] for v in s.values())
-        entry["not_valid"] = sum(not v.get("valid", True) for v in s.values())
-        entry["failed"] = sum(r.get("status") == "failed" for r in group)
-        entry["wall_s_per_run"] = float(np.mean([r.get("wall_time_s") or 0.0 for r in group]))
-        out[name] = entry
+        peaks = [p for v in s.values() if (p := v.max_force_chamfer_n)]
+        out[name] = SettingMeasure(
+            {
+                "linear_fz_n": float(np.mean(fz["linear"])) if fz["linear"] else None,
+                "r/h 1": ratio_of_means_pct(fz["r/h 1"], fz["linear"]),
+                "r/h 2": ratio_of_means_pct(fz["r/h 2"], fz["linear"]),
+                "chamfer_peak_n": float(np.mean(peaks)) if peaks else None,
+                "max_penetration_um": 1e3 * max(v.max_penetration_mm for v in s.values()),
+                "not_valid": sum(not v.is_valid for v in s.values()),
+                "failed": sum(r.get("status") == "failed" for r in group),
+                "wall_s_per_run": float(
+                    np.mean([row_number(r, "wall_time_s") or 0.0 for r in group])
+                ),
+            }
+        )
     return out
 
 
-def verdicts(measured: dict[str, dict[str, Any]]) -> dict[str, dict[str, Any]]:
+def verdicts(measured: dict[str, SettingMeasure]) -> dict[str, dict[str, str | float | bool]]:
     """Per device measured: the default against its most refined setting, and whether it is
     within `LIMITS`."""
     base = measured[DEFAULT]
-    out = {}
+    out: dict[str, dict[str, str | float | bool]] = {}
     for name, device in DEVICES.items():
         if not set(device.settings) <= set(measured):
             continue  # not in this study (`convergence_jobs(..., devices)`)
@@ -187,10 +217,19 @@ def verdicts(measured: dict[str, dict[str, Any]]) -> dict[str, dict[str, Any]]:
     return out
 
 
-def _moves(a: dict[str, Any], b: dict[str, Any]) -> dict[str, float]:
+def _moves(a: SettingMeasure, b: SettingMeasure) -> dict[str, float]:
     """How far setting `a` is from `b`: R'_Fz (largest of r/h 1, 2; pp), F_z and peak (%)."""
     return {
-        "ratio_pp": max(abs(a[k] - b[k]) for k in ("r/h 1", "r/h 2")),
-        "fz_pct": 100 * abs(a["linear_fz_n"] / b["linear_fz_n"] - 1),
-        "peak_pct": 100 * abs(a["chamfer_peak_n"] / b["chamfer_peak_n"] - 1),
+        "ratio_pp": max(
+            abs(_measured(a["r/h 1"]) - _measured(b["r/h 1"])),
+            abs(_measured(a["r/h 2"]) - _measured(b["r/h 2"])),
+        ),
+        "fz_pct": 100 * abs(_measured(a["linear_fz_n"]) / _measured(b["linear_fz_n"]) - 1),
+        "peak_pct": 100 * abs(_measured(a["chamfer_peak_n"]) / _measured(b["chamfer_peak_n"]) - 1),
     }
+
+
+def _measured(value: float | None) -> float:
+    if value is None:
+        raise ValueError("a setting without the number (no usable run)")
+    return value

@@ -6,7 +6,7 @@ from __future__ import annotations
 import itertools
 import json
 import math
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -14,11 +14,12 @@ import yaml
 
 from screwbench.control import strategy_for
 from screwbench.errors import ConfigError
+from screwbench.json_types import JsonValue
 from screwbench.outputs.folders import check_folder
 from screwbench.scenario import load_yaml
 from screwbench.sim.summary import RunSummary
 from screwbench.studies.compare import Comparison, RunRecord, write_comparison
-from screwbench.studies.jobs.job import Job
+from screwbench.studies.jobs.job import Job, row_text
 from screwbench.studies.jobs.runner import SWEEP_OUTPUTS, run_jobs, validate_jobs
 from screwbench.studies.size import check_size
 
@@ -127,7 +128,7 @@ def grid_size(grid: dict[str, list[Any]]) -> int:
     return math.prod(len(v) for v in grid.values())
 
 
-def run_name(point: dict[str, Any], rep: int) -> str:
+def run_name(point: Mapping[str, JsonValue], rep: int) -> str:
     """The run name of a grid point and repeat: "r_over_h=1_insertion_speed_mm_s=2_rep0"."""
     name = "_".join(f"{k.split('.')[-1]}={_slug(v)}" for k, v in point.items())
     return f"{name}_rep{rep}"
@@ -191,12 +192,17 @@ def run_grid(
         scheduler=scheduler,
         dask_local=dask_local,
         writers=writers,
-        progress=None if progress is None else lambda r: progress(r["name"], r["status"]),
+        progress=None
+        if progress is None
+        else lambda r: progress(row_text(r, "name"), row_text(r, "status")),
         monitor=monitor,
         fingerprints=fingerprints,
     )
     records = [
-        RunRecord(out_dir / "runs" / r["name"], RunSummary.from_json_dict(json.loads(r["summary"])))
+        RunRecord(
+            out_dir / "runs" / row_text(r, "name"),
+            RunSummary.from_json_dict(json.loads(row_text(r, "summary"))),
+        )
         for r in rows
         if r["status"] != "failed"
     ]

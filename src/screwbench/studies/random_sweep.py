@@ -7,20 +7,23 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, TypedDict
 
 import numpy as np
 import yaml
 
 from screwbench.errors import ConfigError, ScenarioFileError
+from screwbench.json_types import JsonValue
 from screwbench.outputs.folders import check_folder
 from screwbench.scenario import load_yaml
 from screwbench.scenario.yaml_io import DuplicateKeyError
 from screwbench.sim.summary import RunSummary
 from screwbench.sim.validity import passed_through
 from screwbench.studies.jobs import Job, run_jobs, validate_jobs
+from screwbench.studies.jobs.job import Row, row_number, row_text
 from screwbench.studies.size import check_size
 
 
@@ -170,12 +173,12 @@ def random_jobs(sweep: SweepFile) -> list[Job]:
                 draw[key] = columns[key] = _draw(rng, spec)
         overrides = sweep.overrides + [f"{k}={v}" for k, v in draw.items()] + [f"run.seed={i}"]
         for name, extra in sweep.strategies.items():
-            params = {"sample": i, "variant": name, **columns}
+            params: dict[str, JsonValue] = {"sample": i, "variant": name, **columns}
             jobs.append(Job(f"{name}_{i:05d}", tuple(overrides + extra), params))
     return jobs
 
 
-def row_passed_through(row: dict[str, Any]) -> bool:
+def row_passed_through(row: Row) -> bool:
     """Whether a results row's run passed through a wall (`sim.validity.passed_through`)."""
     summary = row.get("summary")
     if not isinstance(summary, str):
@@ -183,22 +186,34 @@ def row_passed_through(row: dict[str, Any]) -> bool:
     return passed_through(RunSummary.from_json_dict(json.loads(summary)).invalid_reasons)
 
 
-def success_rates(
-    rows: list[dict[str, Any]], key: str, edges: np.ndarray
-) -> dict[str, list[dict[str, Any]]]:
+class SuccessBin(TypedDict):
+    """One bin of a variant's success rate (`success_rates`)."""
+
+    lo: float
+    hi: float
+    runs: int
+    passed_through: int
+    success_rate: float
+    ci95: list[float]
+    mean_depth_mm: float
+    mean_fz_n: float
+
+
+def success_rates(rows: Sequence[Row], key: str, edges: np.ndarray) -> dict[str, list[SuccessBin]]:
     """Per variant and bin of `key`: runs (without those whose contact passed through a wall:
     not results, `passed_through`), success rate (status inserted) with its 95 % Wilson
     interval (`ci95`, scipy's binomtest), mean depth, mean F_z of the inserted runs."""
     from scipy.stats import binomtest
 
-    out: dict[str, list[dict[str, Any]]] = {}
-    for variant in sorted({r["variant"] for r in rows}):
-        bins = []
+    out: dict[str, list[SuccessBin]] = {}
+    for variant in sorted({row_text(r, "variant") for r in rows}):
+        bins: list[SuccessBin] = []
         for lo, hi in zip(edges[:-1], edges[1:], strict=True):
-            in_bin = [r for r in rows if r["variant"] == variant and lo <= r[key] < hi]
+            in_bin = [r for r in rows if row_text(r, "variant") == variant
+                      and lo <= _level(r, key) < hi]  # fmt: skip
             sel = [r for r in in_bin if not row_passed_through(r)]  # not results (sim.validity)
             ok = [r for r in sel if r["status"] == "inserted"]
-            fz = [r["mean_fz_window_n"] for r in ok if r.get("mean_fz_window_n") is not None]
+            fz = [v for r in ok if (v := row_number(r, "mean_fz_window_n")) is not None]
             ci = binomtest(len(ok), len(sel)).proportion_ci(method="wilson") if sel else None
             bins.append(
                 {
@@ -208,7 +223,9 @@ def success_rates(
                     "passed_through": len(in_bin) - len(sel),
                     "success_rate": len(ok) / len(sel) if sel else math.nan,
                     "ci95": [float(ci.low), float(ci.high)] if ci else [math.nan, math.nan],
-                    "mean_depth_mm": float(np.mean([r["depth_reached_mm"] or 0 for r in sel]))
+                    "mean_depth_mm": float(
+                        np.mean([row_number(r, "depth_reached_mm") or 0 for r in sel])
+                    )
                     if sel
                     else math.nan,
                     "mean_fz_n": float(np.mean(fz)) if fz else math.nan,
@@ -218,9 +235,15 @@ def success_rates(
     return out
 
 
-def level_key_and_edges(
-    sweep: SweepFile, rows: list[dict[str, Any]]
-) -> tuple[str, np.ndarray] | None:
+def _level(row: Row, key: str) -> float:
+    """The row's drawn value of the level key (`levels.key`)."""
+    value = row_number(row, key)
+    if value is None:
+        raise ValueError(f"a results row without its {key}")  # a bug: every job draws it
+    return value
+
+
+def level_key_and_edges(sweep: SweepFile, rows: Sequence[Row]) -> tuple[str, np.ndarray] | None:
     """The key the success rate is binned by (`levels.key`, else the first scalar random key)
     and its bin edges (`levels.edges`, else 4 equal bins over the drawn range); None if the
     sweep draws no scalar."""
@@ -229,12 +252,12 @@ def level_key_and_edges(
     key = levels.get("key") or next(scalars, None)
     if key is None:
         return None
-    values = [r[key] for r in rows]
+    values = [_level(r, key) for r in rows]
     edges = np.asarray(levels.get("edges") or np.linspace(min(values), max(values) + 1e-12, 5))
     return key, edges
 
 
-def plot_success(rates: dict[str, list[dict[str, Any]]], key: str, path: Path) -> None:
+def plot_success(rates: dict[str, list[SuccessBin]], key: str, path: Path) -> None:
     """Success rate per level and variant with its 95 % Wilson interval (success_rate.png)."""
     from screwbench.outputs.plots import plt
 
@@ -263,9 +286,9 @@ def plot_success(rates: dict[str, list[dict[str, Any]]], key: str, path: Path) -
 class SweepFileResult:
     """What `run_sweep_file` wrote: the rows, and the success rates if the file bins a level."""
 
-    rows: list[dict[str, Any]]
+    rows: list[Row]
     key: str | None
-    rates: dict[str, list[dict[str, Any]]] | None
+    rates: dict[str, list[SuccessBin]] | None
     files: list[str]
 
 

@@ -22,18 +22,51 @@ from __future__ import annotations
 import json
 import math
 from dataclasses import dataclass
-from typing import Any
+from typing import TypedDict
 
 import numpy as np
 
 from screwbench.experiments.base import insertion_summary
-from screwbench.json_types import as_float, as_object
+from screwbench.json_types import JsonLikeObject, as_float, as_object
 from screwbench.sim.summary import InsertionSummary, RunSummary
 from screwbench.sim.validity import penetration_limit_m
+from screwbench.studies.jobs.job import Row, row_text
 
 SCREWS = {"screw_1": 1.0, "screw_2": 2.0}  # variant -> r/h
 AZIMUTH_BINS = 8
 NUMERICAL = ("MuJoCo warning", "non-finite")
+
+
+class AzimuthBin(TypedDict):
+    """R'_Fz - Eq. 9 of the draws whose hole tilts toward one azimuth range."""
+
+    lo_deg: float
+    hi_deg: float
+    draws: int
+    mean_pp: float | None
+
+
+class StrokeAsymmetry(TypedDict):
+    """F_z while the peg turns positive minus negative, over the linear F_z (pp)."""
+
+    mean: float | None
+    mean_abs: float | None
+    sd: float | None
+
+
+class RatioStats(TypedDict):
+    """A twisting variant's R'_Fz against Eq. 9 over the usable draws (`_ratio_stats`)."""
+
+    r_over_h: float
+    eq9_pct: float
+    draws: int
+    mean_pp: float | None
+    sd_pp: float | None
+    azimuth_bins: list[AzimuthBin]
+    sd_of_azimuth_means_pp: float | None
+    stroke_asymmetry_pp: StrokeAsymmetry
+    deviation_pp: list[float]
+    azimuth_deg: list[float]
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -48,15 +81,15 @@ class RobustnessReport:
     over_limit_window: int
     over_limit_anywhere: int
     runs: int
-    ratio: dict[str, dict[str, Any]]
+    ratio: dict[str, RatioStats]
     no_contact_fraction: dict[str, float]
     unresolved_fz_fraction: dict[str, float]
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_dict(self) -> JsonLikeObject:
         return dict(self.__dict__)
 
 
-def _summary(row: dict[str, Any]) -> InsertionSummary | None:
+def _summary(row: Row) -> InsertionSummary | None:
     """The row's run summary (None for a failed job: it has none)."""
     raw = row.get("summary")
     if not isinstance(raw, str):
@@ -76,19 +109,19 @@ def _usable(summary: InsertionSummary) -> bool:
 Draw = tuple[str, int, InsertionSummary]  # (variant, sample, its run's summary)
 
 
-def analyse(rows: list[dict[str, Any]]) -> RobustnessReport:
+def analyse(rows: list[Row]) -> RobustnessReport:
     """The benchmark's figures from a robustness sweep's rows (module docstring)."""
     statuses: dict[str, dict[str, int]] = {}
     summaries: list[Draw] = []
     numerical = 0
     for r in rows:
-        variant, s = r["variant"], _summary(r)
+        variant, s = row_text(r, "variant"), _summary(r)
         counts = statuses.setdefault(variant, {})
         status = "failed" if s is None else s.status
         counts[status] = counts.get(status, 0) + 1
         if s is None:
             continue
-        summaries.append((variant, int(r["sample"]), s))
+        summaries.append((variant, int(as_float(r["sample"], "sample")), s))
         if s.status == "aborted" and any(n in s.reason for n in NUMERICAL):
             numerical += 1
     pen_any, pen_win, over_win, over_any = 0.0, 0.0, 0, 0
@@ -134,10 +167,12 @@ def _fraction(
 
 def _ratio_stats(
     by_sample: dict[tuple[str, int], InsertionSummary], samples: list[int], variant: str, k: float
-) -> dict[str, Any]:
+) -> RatioStats:
     """R'_Fz - Eq. 9 (pp) per usable draw, by azimuth bin, and the stroke asymmetry."""
     eq9 = 100.0 / math.sqrt(1.0 + k * k)
-    dev, azimuth, asym = [], [], []
+    dev: list[float] = []
+    azimuth: list[float] = []
+    asym: list[float] = []
     for i in samples:
         lin, scr = by_sample.get(("linear", i)), by_sample.get((variant, i))
         if lin is None or scr is None or not (_usable(lin) and _usable(scr)):
@@ -153,7 +188,7 @@ def _ratio_stats(
             asym.append(100.0 * (pos - neg) / fz_lin)
     dev_a, az = np.array(dev), np.array(azimuth)
     edges = np.linspace(0.0, 360.0, AZIMUTH_BINS + 1)
-    bins = []
+    bins: list[AzimuthBin] = []
     for lo, hi in zip(edges[:-1], edges[1:], strict=True):
         sel = dev_a[(az >= lo) & (az < hi)]
         bins.append(

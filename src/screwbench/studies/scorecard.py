@@ -18,7 +18,6 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable
 from dataclasses import dataclass, field
-from typing import Any
 
 import numpy as np
 
@@ -34,6 +33,7 @@ from screwbench.experiments.base import (
     window_fz,
 )
 from screwbench.experiments.point_contact import point_contact_summary
+from screwbench.json_types import JsonLikeObject
 from screwbench.sim.summary import RunSummary
 from screwbench.studies.unknowns import CALIBRATED
 
@@ -123,7 +123,7 @@ class TableScore:
             return "one repeat: no band"
         return f"{inside} of {n}"
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_dict(self) -> JsonLikeObject:
         return {
             "table": self.table,
             "quantity": self.quantity,

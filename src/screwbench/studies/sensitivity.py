@@ -10,11 +10,14 @@ by its own linear runs, as Table 5 forms it. The change is high end minus low en
 from __future__ import annotations
 
 import json
-from typing import Any
+from collections.abc import Sequence
+from typing import Any, TypedDict
 
 import numpy as np
 
-from screwbench.studies.jobs.job import Job
+from screwbench.experiments.base import window_fz
+from screwbench.sim.summary import RunSummary
+from screwbench.studies.jobs.job import Job, Row, row_text
 from screwbench.studies.unknowns import UNKNOWNS, Unknown
 
 # Table 5's linear run and its screw at r/h 1 and 2: the cases of this study and of the
@@ -62,16 +65,48 @@ def sensitivity_jobs(repeats: int) -> list[Job]:
     return jobs
 
 
-def sensitivity_rows(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
+class RatioChange(TypedDict):
+    """R'_Fz (%) at the low and the high end of an unknown's range, and its change (pp)."""
+
+    low: float | None
+    high: float | None
+    change_pp: float | None
+
+
+class ForceChange(TypedDict):
+    """The linear F_z (N) at the low and the high end, and its change (%)."""
+
+    low: float | None
+    high: float | None
+    change_pct: float | None
+
+
+# One unknown's entry of the study (`sensitivity_rows`).
+SensitivityEntry = TypedDict(
+    "SensitivityEntry",
+    {
+        "unknown": str,
+        "kind": str,
+        "r/h 1": RatioChange,
+        "r/h 2": RatioChange,
+        "linear_fz_n": ForceChange,
+    },
+)
+
+
+def sensitivity_rows(rows: Sequence[Row]) -> list[SensitivityEntry]:
     """Per swept unknown: R'_Fz at r/h 1 and 2 and the linear F_z at each end, and the change
     (None where an end has no usable run: not valid, or no window)."""
     fz: dict[tuple[str, str, str], list[float]] = {}
     for r in rows:
-        if r.get("status") == "failed" or "summary" not in r:
+        raw = r.get("summary")
+        if r.get("status") == "failed" or not isinstance(raw, str):
             continue
-        s = json.loads(r["summary"]) if isinstance(r["summary"], str) else r["summary"]
-        if s.get("valid", True) and s.get("mean_fz_window_n") is not None:
-            fz.setdefault((r["unknown"], r["end"], r["case"]), []).append(s["mean_fz_window_n"])
+        s = RunSummary.from_json_dict(json.loads(raw))
+        value = window_fz(s)
+        if value is not None:
+            key = (row_text(r, "unknown"), row_text(r, "end"), row_text(r, "case"))
+            fz.setdefault(key, []).append(value)
     out = []
     for unknown in swept():
 
@@ -82,13 +117,19 @@ def sensitivity_rows(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
         def runs(end: str, case: str, q: str = unknown.quantity) -> list[float]:
             return fz.get((q, end, case), [])
 
-        entry: dict[str, Any] = {"unknown": unknown.quantity, "kind": unknown.kind}
-        for case in ("r/h 1", "r/h 2"):
+        def ratio(case: str) -> RatioChange:
             ends = [ratio_of_means_pct(runs(end, case), runs(end, "linear")) for end in ENDS]
-            entry[case] = {"low": ends[0], "high": ends[1], "change_pp": _diff(*ends)}
+            return {"low": ends[0], "high": ends[1], "change_pp": _diff(ends[0], ends[1])}
+
         lin_low, lin_high = mean("low", "linear"), mean("high", "linear")
         change = 100 * (lin_high / lin_low - 1) if lin_low and lin_high is not None else None
-        entry["linear_fz_n"] = {"low": lin_low, "high": lin_high, "change_pct": change}
+        entry: SensitivityEntry = {
+            "unknown": unknown.quantity,
+            "kind": unknown.kind,
+            "r/h 1": ratio("r/h 1"),
+            "r/h 2": ratio("r/h 2"),
+            "linear_fz_n": {"low": lin_low, "high": lin_high, "change_pct": change},
+        }
         out.append(entry)
     return out
 
@@ -106,10 +147,10 @@ def _diff(low: float | None, high: float | None) -> float | None:
     return None if low is None or high is None else high - low
 
 
-def table_rows(entries: list[dict[str, Any]]) -> list[list[Any]]:
+def table_rows(entries: list[SensitivityEntry]) -> list[list[Any]]:
     """`HEADER`'s rows, the largest change of R'_Fz at r/h 2 first."""
 
-    def size(e: dict[str, Any]) -> float:
+    def size(e: SensitivityEntry) -> float:
         return abs(e["r/h 2"]["change_pp"] or 0.0) + abs(e["r/h 1"]["change_pp"] or 0.0)
 
     return [

@@ -16,6 +16,8 @@ from pathlib import Path
 from typing import Any
 from urllib.parse import quote
 
+from screwbench.experiments.base import ComparisonRow
+from screwbench.json_types import JsonValue
 from screwbench.provenance import versions
 
 PAGE = "index.html"
@@ -98,7 +100,7 @@ def _number(value: Any, spec: str) -> str:
     return "-" if value is None else format(value, spec)
 
 
-def _comparison_table(rows: list[dict[str, Any]]) -> str:
+def _comparison_table(rows: list[ComparisonRow]) -> str:
     """The comparison's rows: strategy, r/h, speed, runs used of runs, F_z, R'_Fz with its
     spread, Eq. 9, the paper, and the note (why a ratio is missing or runs were left out)."""
     known = {"strategy", "r_over_h", "label", "insertion_speed_mm_s", "runs", "runs_used",
@@ -111,18 +113,18 @@ def _comparison_table(rows: list[dict[str, Any]]) -> str:
     lines = ["<table><tr>" + "".join(f"<th>{html.escape(h)}</th>" for h in head) + "</tr>"]
     for r in rows:
         cells = [str(r.get(k)) for k in extra] + [
-            r.get("strategy", ""),
+            str(r.get("strategy", "")),
             _number(r.get("r_over_h"), "g"),
             _number(r.get("insertion_speed_mm_s"), "g"),
             f"{r.get('runs_used', '-')} of {r.get('runs', '-')}",
-            ", ".join(r.get("statuses") or []),
+            ", ".join(str(s) for s in _listed(r.get("statuses"))),
             _number(r.get("mean_fz_window_n"), ".3f"),
             _number(r.get("ratio_pct"), ".1f"),
             _number(r.get("ratio_std_pct"), ".1f"),
             _number(r.get("theory_pct"), ".1f"),
             _number(r.get("diff_pp"), "+.1f"),
             _number(r.get("paper_pct"), ".1f"),
-            r.get("note", ""),
+            str(r.get("note", "")),
         ]
         bad = r.get("runs_used") != r.get("runs") or r.get("ratio_pct") is None
         lines.append(
@@ -187,3 +189,7 @@ def _runs_table(out: Path) -> str:
             + "</tr>"
         )
     return "\n".join(lines) + "</table>"
+
+
+def _listed(value: JsonValue) -> list[JsonValue]:
+    return value if isinstance(value, list) else []

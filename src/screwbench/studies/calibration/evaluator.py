@@ -26,12 +26,14 @@ from typing import Any
 import numpy as np
 
 from screwbench.errors import RunsFailedError
+from screwbench.json_types import JsonObject
+from screwbench.sim.summary import RunSummary
 from screwbench.sim.validity import NO_CONTACT, outside_the_model
 from screwbench.studies.calibration.keys import FitKey, overrides
 from screwbench.studies.calibration.log_set import job_tags
 from screwbench.studies.calibration.logs import MeasuredLog
 from screwbench.studies.calibration.residual import CHANNELS, bins_with_free_space
-from screwbench.studies.jobs.job import Job
+from screwbench.studies.jobs.job import Job, Row
 from screwbench.studies.jobs.runner import SweepInterruptedError
 from screwbench.studies.size import describe_time
 
@@ -108,7 +110,7 @@ class Evaluator:
         logs: list[MeasuredLog],
         keys: list[FitKey],
         edges: list[np.ndarray],
-        tree: dict[str, Any],
+        tree: JsonObject,
         out_dir: Path,
         workers: int | None,
         progress: Callable[[str], None] | None,
@@ -169,7 +171,7 @@ class Evaluator:
             flat = [j for js in jobs.values() for j in js]
             new = [0]
 
-            def simulated(row: dict[str, Any]) -> None:
+            def simulated(row: Row) -> None:
                 new[0] += 1
 
             try:
@@ -194,7 +196,7 @@ class Evaluator:
                 self.outside[k], self.no_contact[k] = [], []
                 for j, log in zip(js, self.logs, strict=True):
                     row = by_name[j.name]
-                    reasons = _summary(row).get("invalid_reasons") or []
+                    reasons = _invalid_reasons(row)
                     if row.get("valid") is False:
                         physics = outside_the_model(reasons)
                         self.outside[k] += [f"{log.label}: {r}" for r in physics[:1]]
@@ -251,7 +253,7 @@ class Evaluator:
     def _bins(
         self,
         job: Job,
-        row: dict[str, Any],
+        row: Row,
         edges: np.ndarray,
         free: tuple[float, float] | None,
     ) -> np.ndarray:
@@ -276,13 +278,14 @@ def run_depth(window_end_mm: float) -> float:
     return math.ceil(window_end_mm * 100.0 - 1e-9) / 100.0
 
 
-def _summary(row: dict[str, Any]) -> dict[str, Any]:
-    summary = row.get("summary")
-    if isinstance(summary, str):
-        import json
+def _invalid_reasons(row: Row) -> tuple[str, ...]:
+    """Why a row's run is not valid (`RunSummary.invalid_reasons`; none for a failed job)."""
+    raw = row.get("summary")
+    if not isinstance(raw, str):
+        return ()
+    import json
 
-        summary = json.loads(summary)
-    return summary or {}
+    return RunSummary.from_json_dict(json.loads(raw)).invalid_reasons
 
 
 def _cache_keys(

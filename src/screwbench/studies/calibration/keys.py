@@ -14,6 +14,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from screwbench.errors import ConfigError, did_you_mean
+from screwbench.json_types import JsonObject
 from screwbench.scenario.calibrated import KEY_PATTERN
 
 # The keys a log can determine when none are named (the issue's list: friction, its
@@ -68,7 +69,7 @@ class FitKey:
         return self.lo + z * self.span
 
 
-def parse_fit(specs: Sequence[str] | None, tree: dict[str, Any]) -> list[FitKey]:
+def parse_fit(specs: Sequence[str] | None, tree: JsonObject) -> list[FitKey]:
     """The fitted keys from `--fit` specs (`KEY` or `KEY=LO:HI`; None: `DEFAULT_FIT`).
 
     Args:
@@ -104,7 +105,7 @@ def parse_fit(specs: Sequence[str] | None, tree: dict[str, Any]) -> list[FitKey]
     return keys
 
 
-def overrides(keys: Sequence[FitKey], values: Sequence[float], tree: dict[str, Any]) -> list[str]:
+def overrides(keys: Sequence[FitKey], values: Sequence[float], tree: JsonObject) -> list[str]:
     """`key=value` overrides that set `values` (one per key) in a scenario whose file data is
     `tree`: a vector key is written whole, its other components as the scenario has them."""
     vectors: dict[str, list[float]] = {}
@@ -132,7 +133,7 @@ def _bounds(text: str, spec: str) -> tuple[float, float]:
     return lo, hi
 
 
-def _lookup(tree: dict[str, Any], key: str) -> Any:
+def _lookup(tree: JsonObject, key: str) -> Any:
     node: Any = tree
     for part in key.split("."):
         if not isinstance(node, dict) or part not in node:
@@ -143,7 +144,7 @@ def _lookup(tree: dict[str, Any], key: str) -> Any:
     return node
 
 
-def _value(tree: dict[str, Any], key: str, index: int | None, spec: str) -> float:
+def _value(tree: JsonObject, key: str, index: int | None, spec: str) -> float:
     value = _lookup(tree, key)
     if index is not None:
         if not isinstance(value, list | tuple) or index >= len(value):

@@ -14,6 +14,7 @@ from typing import Any
 import yaml
 
 from screwbench.errors import did_you_mean
+from screwbench.json_types import JsonObject
 from screwbench.scenario.yaml_io import DuplicateKeyError, load_yaml
 from screwbench.studies.calibration.log_table import MeasuredLogError
 
@@ -79,7 +80,7 @@ def _load_header(text: str, source: Path) -> Any:
         raise MeasuredLogError(source, where, f"not valid YAML ({problem})") from None
 
 
-def _header_of_summary(summary: Path) -> dict[str, Any]:
+def _header_of_summary(summary: Path) -> JsonObject:
     """A run folder's header: its scenario's controller, in the tool frame."""
     try:
         content = json.loads(summary.read_text())
@@ -94,7 +95,7 @@ def _header_of_summary(summary: Path) -> dict[str, Any]:
     return {"frame": "tool", "controller": controller}
 
 
-def check_header(header: Any, source: Path, label: str) -> tuple[dict[str, Any], str]:
+def check_header(header: Any, source: Path, label: str) -> tuple[JsonObject, str]:
     """Check a header's keys (`HEADER_KEYS`, `frame` one of `FRAMES`, `controller` a mapping
     with a `strategy`, `label` text).
 

@@ -28,11 +28,11 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
 from screwbench.errors import ConfigError, did_you_mean
+from screwbench.json_types import JsonObject
 from screwbench.studies.calibration.log_checks import (
     DEPTH_FALLBACK_MM,
     MAX_DEPTH_SPAN_MM,
@@ -100,7 +100,7 @@ class MeasuredLog:
     time_s: np.ndarray
     depth_mm: np.ndarray
     wrench: np.ndarray
-    controller: dict[str, Any]
+    controller: JsonObject
     label: str
 
     @property

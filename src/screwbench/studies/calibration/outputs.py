@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 import yaml
 
+from screwbench.json_types import JsonLikeObject, JsonObject
 from screwbench.scenario.yaml_io import load_yaml
 from screwbench.studies.calibration.evaluator import MEAN_CELL
 from screwbench.studies.calibration.fit import Calibration
@@ -35,7 +36,7 @@ AXES = {
 DEPTH_AXIS = "depth below the chamfer (mm)"
 
 
-def to_json(cal: Calibration) -> dict[str, Any]:
+def to_json(cal: Calibration) -> JsonLikeObject:
     """calibration.json's content."""
     keys = []
     for i, k in enumerate(cal.keys):
@@ -84,7 +85,7 @@ def to_json(cal: Calibration) -> dict[str, Any]:
     }
 
 
-def calibrated_tree(cal: Calibration) -> dict[str, Any]:
+def calibrated_tree(cal: Calibration) -> JsonObject:
     """The scenario file's data with the fitted values set, the draws off (`MEAN_CELL`'s
     misalignment lines: the logs are one clamping) and the `calibrated:` section."""
     from screwbench.scenario.loading import apply_override
@@ -182,7 +183,7 @@ def _outside(cal: Calibration) -> str:
     return "".join(parts)
 
 
-def _strategy(controller: dict[str, Any]) -> str:
+def _strategy(controller: JsonObject) -> str:
     """The log's strategy in a few words: its name, and r/h for a twist."""
     name = str(controller.get("strategy", "?"))
     twist = controller.get("r_over_h")

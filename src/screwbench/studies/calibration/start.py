@@ -12,10 +12,11 @@ from __future__ import annotations
 
 import dataclasses
 from collections.abc import Callable, Sequence
-from typing import Any, cast
+from typing import cast
 
 import numpy as np
 
+from screwbench.json_types import JsonObject, as_float
 from screwbench.studies.calibration.evaluator import Evaluator
 from screwbench.studies.calibration.keys import FitKey
 
@@ -29,14 +30,18 @@ START_INSIDE = 0.05  # a start on a bound is moved this fraction of the bounds i
 MOMENT_FLOOR_NM = 0.01
 
 
-def start_of(key: FitKey, tree: dict[str, Any]) -> FitKey:
+def start_of(key: FitKey, tree: JsonObject) -> FitKey:
     """`key` with its start: the scenario's value (`tree`: with the user's `--set`), its drawn
     range's middle if it is zero and drawn (`_DRAWN_START`), `START_INSIDE` of the bounds
     inside them."""
     initial = key.initial
-    drawn = (tree.get("misalignment") or {}).get(_DRAWN_START.get(key.name, ""), None)
-    if initial == 0.0 and drawn:
-        initial = 0.5 * (float(drawn[0]) + float(drawn[1]))
+    misalignment = tree.get("misalignment")
+    drawn = None
+    if isinstance(misalignment, dict):
+        drawn = misalignment.get(_DRAWN_START.get(key.name, ""))
+    if initial == 0.0 and isinstance(drawn, list) and drawn:
+        low, high = (as_float(v, key.name) for v in drawn[:2])
+        initial = 0.5 * (low + high)
     margin = START_INSIDE * key.span
     initial = min(max(initial, key.lo + margin), key.hi - margin)
     return dataclasses.replace(key, initial=initial)

@@ -11,10 +11,10 @@ from contextlib import contextmanager
 from typing import Any
 
 from screwbench.errors import ConfigError
-from screwbench.studies.jobs.job import Job
+from screwbench.studies.jobs.job import Job, Row
 from screwbench.studies.jobs.monitor import Monitor
 
-Record = Callable[[dict[str, Any]], None]
+Record = Callable[[Row], None]
 
 
 class Backend(ABC):

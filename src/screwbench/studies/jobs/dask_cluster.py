@@ -12,7 +12,7 @@ from pathlib import Path
 from typing import Any
 
 from screwbench.errors import EXIT_FAILED, ConfigError, ScrewbenchError
-from screwbench.studies.jobs.job import Job, execute, failed_row
+from screwbench.studies.jobs.job import Job, Row, execute, failed_row
 from screwbench.studies.jobs.parent_watch import PARENT_ENV, parent_death_signal
 from screwbench.studies.jobs.pool import IN_FLIGHT_PER_WORKER
 from screwbench.studies.jobs.stops import stops_deferred
@@ -147,7 +147,7 @@ def run_dask(
     jobs: list[Job],
     runs_dir: str | None,
     writers: tuple[str, ...],
-    record: Callable[[dict[str, Any]], None],
+    record: Callable[[Row], None],
 ) -> None:
     from distributed import as_completed as dask_completed
 

@@ -5,7 +5,8 @@ from __future__ import annotations
 
 from abc import ABC
 from dataclasses import dataclass
-from typing import Any
+
+from screwbench.studies.jobs.job import Row
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -48,7 +49,7 @@ class Monitor(ABC):  # noqa: B024 (every hook has a default: do nothing)
     def planned(self, plan: SweepPlan) -> None:
         """Before any job runs."""
 
-    def finished(self, row: dict[str, Any]) -> None:
+    def finished(self, row: Row) -> None:
         """A job finished (its row is stored)."""
 
     def event(self, message: str) -> None:

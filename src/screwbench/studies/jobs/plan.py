@@ -6,10 +6,11 @@ from __future__ import annotations
 
 from collections import Counter
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 from screwbench.outputs.run_folder import run_folder_problem
 from screwbench.provenance import what_changed
+from screwbench.studies.jobs.job import Row, row_prints, row_strings
 from screwbench.studies.jobs.monitor import SweepPlan
 
 if TYPE_CHECKING:
@@ -18,7 +19,7 @@ if TYPE_CHECKING:
 
 def plan_jobs(
     jobs: list[Job],
-    stored: dict[str, dict[str, Any]],
+    stored: dict[str, Row],
     prints: dict[str, dict[str, str]],
     writers: tuple[str, ...] | None,
     runs_dir: Path | None = None,
@@ -33,8 +34,12 @@ def plan_jobs(
             todo.append(job)
             continue
         why = "failed before" if row.get("status") == "failed" else None
-        why = why or what_changed(row.get("fingerprint"), prints[job.name])
-        if why is None and writers is not None and not set(writers) <= set(row.get("writers", [])):
+        why = why or what_changed(row_prints(row), prints[job.name])
+        if (
+            why is None
+            and writers is not None
+            and not set(writers) <= set(row_strings(row, "writers"))
+        ):
             why = "outputs asked for that it did not write"
         if why is None and writers and runs_dir is not None:
             why = run_folder_problem(runs_dir / job.name, writers)
@@ -46,13 +51,13 @@ def plan_jobs(
 
 
 def kept_rows(
-    stored: dict[str, dict[str, Any]], names: list[str], prints: dict[str, dict[str, str]]
-) -> list[dict[str, Any]]:
+    stored: dict[str, Row], names: list[str], prints: dict[str, dict[str, str]]
+) -> list[Row]:
     """The finished rows of this sweep's jobs that are valid for it (after an interrupt)."""
     return [
         stored[n]
         for n in names
         if n in stored
         and stored[n].get("status") != "failed"
-        and what_changed(stored[n].get("fingerprint"), prints.get(n, {})) is None
+        and what_changed(row_prints(stored[n]), prints.get(n, {})) is None
     ]

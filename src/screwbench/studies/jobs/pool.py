@@ -9,9 +9,8 @@ import signal
 from collections.abc import Callable
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
-from typing import Any
 
-from screwbench.studies.jobs.job import Job, execute, failed_row
+from screwbench.studies.jobs.job import Job, Row, execute, failed_row
 from screwbench.studies.jobs.monitor import Monitor
 from screwbench.studies.jobs.parent_watch import die_with_parent
 
@@ -40,7 +39,7 @@ def run_pool(
     runs_dir: str | None,
     writers: tuple[str, ...],
     workers: int,
-    record: Callable[[dict[str, Any]], None],
+    record: Callable[[Row], None],
     monitor: Monitor | None,
 ) -> None:
     """Run `jobs` on a pool of `workers` processes, at most `IN_FLIGHT_PER_WORKER` per worker
@@ -91,9 +90,7 @@ def run_pool(
             record(_isolated(scenario_path, job, runs_dir, writers))
 
 
-def _isolated(
-    scenario_path: str, job: Job, runs_dir: str | None, writers: tuple[str, ...]
-) -> dict[str, Any]:
+def _isolated(scenario_path: str, job: Job, runs_dir: str | None, writers: tuple[str, ...]) -> Row:
     """Run one job in a fresh single-worker pool; a failed row if it kills its worker."""
     pool = ProcessPoolExecutor(max_workers=1, initializer=_quiet_worker, initargs=(os.getpid(),))
     try:

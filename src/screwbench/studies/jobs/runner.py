@@ -22,6 +22,7 @@ from screwbench.errors import (
     ScrewConstraintWarning,
 )
 from screwbench.experiments import preflight
+from screwbench.json_types import JsonValue
 from screwbench.outputs.folders import (
     check_folder,
     claim_folder,
@@ -33,7 +34,7 @@ from screwbench.outputs.run_folder import writers_without
 from screwbench.provenance import fingerprint
 from screwbench.scenario import Scenario, load_scenario
 from screwbench.studies.jobs.backends import backend_for
-from screwbench.studies.jobs.job import Job, failed_row
+from screwbench.studies.jobs.job import Job, Row, failed_row, row_text
 from screwbench.studies.jobs.monitor import Monitor, SweepPlan
 from screwbench.studies.jobs.plan import kept_rows, plan_jobs
 from screwbench.studies.jobs.stops import ignore_stops
@@ -63,10 +64,10 @@ def run_jobs(
     scheduler: str | None = None,
     dask_local: int | None = None,
     writers: Sequence[str] | None = SWEEP_OUTPUTS,
-    progress: Callable[[dict[str, Any]], None] | None = None,
+    progress: Callable[[Row], None] | None = None,
     monitor: Monitor | None = None,
     fingerprints: dict[str, dict[str, str]] | None = None,
-) -> list[dict[str, Any]]:
+) -> list[Row]:
     """Execute the jobs without a valid finished row in `out_dir`; return every job's row, in
     job order. A job whose scenario is invalid is a failed row (callers that must refuse bad
     input before anything runs call `validate_jobs` first and pass its `fingerprints`).
@@ -174,14 +175,15 @@ def _recorder(
     store: RowStore,
     prints: dict[str, dict[str, str]],
     writers: list[str],
-    progress: Callable[[dict[str, Any]], None] | None,
+    progress: Callable[[Row], None] | None,
     monitor: Monitor | None,
-) -> Callable[[dict[str, Any]], None]:
+) -> Callable[[Row], None]:
     """What is done with each finished row: its fingerprint and outputs noted, stored, told."""
 
-    def record(row: dict[str, Any]) -> None:
-        row["fingerprint"] = prints[row["name"]]
-        row["writers"] = writers
+    def record(row: Row) -> None:
+        fingerprint: dict[str, JsonValue] = dict(prints[row_text(row, "name")])
+        written: list[JsonValue] = list(writers)
+        row["fingerprint"], row["writers"] = fingerprint, written
         store.put(row)
         if progress is not None:
             progress(row)

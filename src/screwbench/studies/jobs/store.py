@@ -7,9 +7,9 @@ import json
 import os
 from collections.abc import Iterable
 from pathlib import Path
-from typing import Any
 
 from screwbench.outputs.folders import write_file
+from screwbench.studies.jobs.job import Row
 
 
 class RowStore:
@@ -20,17 +20,17 @@ class RowStore:
         self.dir.mkdir(parents=True, exist_ok=True)
 
     @staticmethod
-    def stored(out_dir: Path) -> dict[str, dict[str, Any]]:
+    def stored(out_dir: Path) -> dict[str, Row]:
         """The rows under `out_dir` (none if it has no rows/), without creating anything."""
         folder = Path(out_dir).expanduser() / "rows"
         return RowStore._read(folder) if folder.is_dir() else {}
 
-    def load(self) -> dict[str, dict[str, Any]]:
+    def load(self) -> dict[str, Row]:
         """Every stored row by name (unreadable rows are left out: they are run again)."""
         return self._read(self.dir)
 
     @staticmethod
-    def _read(folder: Path) -> dict[str, dict[str, Any]]:
+    def _read(folder: Path) -> dict[str, Row]:
         rows = {}
         for p in folder.glob("*.json"):
             try:
@@ -39,14 +39,14 @@ class RowStore:
                 continue
         return rows
 
-    def put(self, row: dict[str, Any]) -> None:
+    def put(self, row: Row) -> None:
         write_file(self.dir / f"{row['name']}.json", json.dumps(row))
 
-    def rows(self, names: Iterable[str]) -> list[dict[str, Any]]:
+    def rows(self, names: Iterable[str]) -> list[Row]:
         return [json.loads((self.dir / f"{n}.json").read_text()) for n in names]
 
 
-def write_results(rows: list[dict[str, Any]], out_dir: Path) -> None:
+def write_results(rows: list[Row], out_dir: Path) -> None:
     """results.csv and results.parquet: one row per run (the summary JSON as a string column)."""
     import csv
 

@@ -10,16 +10,16 @@ import json
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, TypedDict
 
 from screwbench import paper
 from screwbench.errors import RunsFailedError
 from screwbench.scenario import shipped_scenarios
 from screwbench.sim.summary import RunSummary
 from screwbench.studies.grid import grid_overrides
-from screwbench.studies.jobs.job import Job
+from screwbench.studies.jobs.job import Job, Row, row_text
 from screwbench.studies.jobs.runner import run_jobs
-from screwbench.studies.sensitivity import sensitivity_jobs, sensitivity_rows
+from screwbench.studies.sensitivity import SensitivityEntry, sensitivity_jobs, sensitivity_rows
 
 # Table 2's settings and the scenario of each.
 TABLE2_SCENARIOS = {
@@ -80,9 +80,27 @@ ABLATIONS = {
 NORMAL_FORCE_ABLATION = "normal-force change under the screw (F_z scaled by N_linear / N_screw)"
 
 
-def _summaries(rows: list[dict[str, Any]]) -> dict[str, RunSummary]:
+Family = dict[str, RunSummary]  # a family's run summaries by run name
+
+
+class ReportResults(TypedDict):
+    """What `run_families` ran: each family's summaries (`Family`), Table 2's and the
+    ablations' by setting, and the sensitivity study's entries."""
+
+    table1: Family
+    table1_isotropic: Family
+    table2: dict[str, Family]
+    taper: Family
+    straight: Family
+    table5: Family
+    speeds: Family
+    ablations: dict[str, Family]
+    sensitivity: list[SensitivityEntry]
+
+
+def _summaries(rows: list[Row]) -> Family:
     return {
-        r["name"]: RunSummary.from_json_dict(json.loads(r["summary"]))
+        row_text(r, "name"): RunSummary.from_json_dict(json.loads(row_text(r, "summary")))
         for r in rows
         if r.get("status") != "failed"
     }
@@ -96,7 +114,7 @@ def _family(
     workers: int | None,
     progress: Callable[[str], None] | None,
     extra: tuple[str, ...] = (),
-) -> dict[str, RunSummary]:
+) -> Family:
     """Run (or reuse) a grid of `scenario` (`analysis.grid_overrides`: r/h 0 is linear), with
     the overrides `extra` on every run."""
     jobs = [Job(name, (*extra, *overrides)) for name, overrides in grid_overrides(grid, repeats)]
@@ -123,7 +141,7 @@ def run_families(
     plan: Plan,
     workers: int | None = None,
     progress: Callable[[str], None] | None = None,
-) -> dict[str, Any]:
+) -> ReportResults:
     """Run (or reuse) every family; return their summaries by family and run name."""
     runs = out / "runs"
 
@@ -134,28 +152,28 @@ def run_families(
 
     k = "controller.r_over_h"
     bench = plan.bench_repeats
-    results: dict[str, Any] = {
-        "table1": family("point_contact.yaml", {k: list(PAPER_TABLE1)}, "table1", bench),
-        "table1_isotropic": family(
-            "point_contact.yaml",
-            {k: list(PAPER_TABLE1)},
-            "table1_isotropic",
-            1,
-            ("cell.friction_anisotropy=1.0",),
-        ),
-        "table2": {
-            setting: family(file, {k: list(paper)}, f"table2_{file.removesuffix('.yaml')}", bench)
-            for setting, (file, paper) in PAPER_TABLE2.items()
-        },
+    table1 = family("point_contact.yaml", {k: list(PAPER_TABLE1)}, "table1", bench)
+    table1_isotropic = family(
+        "point_contact.yaml",
+        {k: list(PAPER_TABLE1)},
+        "table1_isotropic",
+        1,
+        ("cell.friction_anisotropy=1.0",),
+    )
+    table2 = {
+        setting: family(file, {k: list(paper)}, f"table2_{file.removesuffix('.yaml')}", bench)
+        for setting, (file, paper) in PAPER_TABLE2.items()
     }
-    for fit in ("taper", "straight"):
-        results[fit] = family(
+    fits = {
+        fit: family(
             f"interference_{fit}.yaml", {k: list(PAPER_TABLE4)}, f"interference_{fit}", bench
         )
-    results["table5"] = family("table5.yaml", {k: TABLE5_R_OVER_H}, "table5", plan.table5_repeats)
+        for fit in ("taper", "straight")
+    }
+    table5 = family("table5.yaml", {k: TABLE5_R_OVER_H}, "table5", plan.table5_repeats)
     speeds = {"controller.insertion_speed_mm_s": [0.5, 2.0], k: TABLE5_R_OVER_H}
-    results["speeds"] = family("table5.yaml", speeds, "speeds", plan.speed_repeats)
-    results["ablations"] = {
+    speed_family = family("table5.yaml", speeds, "speeds", plan.speed_repeats)
+    ablations = {
         name: family(
             "table5.yaml",
             {k: TABLE5_R_OVER_H},
@@ -173,5 +191,14 @@ def run_families(
         writers=None,  # rows only: 6 runs per unknown and repeat
         progress=None if progress is None else lambda r: progress(f"sensitivity/{r['name']}"),
     )
-    results["sensitivity"] = sensitivity_rows(rows)
-    return results
+    return ReportResults(
+        table1=table1,
+        table1_isotropic=table1_isotropic,
+        table2=table2,
+        taper=fits["taper"],
+        straight=fits["straight"],
+        table5=table5,
+        speeds=speed_family,
+        ablations=ablations,
+        sensitivity=sensitivity_rows(rows),
+    )

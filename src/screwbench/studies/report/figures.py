@@ -6,7 +6,6 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
@@ -21,6 +20,8 @@ from screwbench.experiments.base import (
 )
 from screwbench.experiments.clearance import Clearance, ratio_figure
 from screwbench.experiments.interference import sliding_friction, taper_slope
+from screwbench.experiments.point_contact import point_contact_summary
+from screwbench.json_types import as_float, as_object
 from screwbench.outputs.plots import plot_ratio_vs_r_over_h, plt
 from screwbench.outputs.timeseries import read_table
 from screwbench.scenario import scenario_from_dict
@@ -31,11 +32,14 @@ from screwbench.studies.report.families import (
     PAPER_TABLE4,
     PAPER_TABLE5,
     TABLE5_R_OVER_H,
+    Family,
+    ReportResults,
     first_run,
 )
+from screwbench.studies.sensitivity import SensitivityEntry
 
 
-def fig_ratio(results: dict[str, Any], path: Path) -> None:
+def fig_ratio(results: ReportResults, path: Path) -> None:
     """The main result: R'_Fz against r/h at each speed (Table 5's repeats and the speed
     study's), bands from the repeats, Eq. 9 and the paper's Table 5 points (the sweep's figure,
     `experiments.clearance.ratio_figure`)."""
@@ -43,17 +47,18 @@ def fig_ratio(results: dict[str, Any], path: Path) -> None:
     plot_ratio_vs_r_over_h(ratio_figure(Clearance().setting_groups(summaries)), path)
 
 
-def fig_point_contact(results: dict[str, Any], path: Path) -> None:
+def fig_point_contact(results: ReportResults, path: Path) -> None:
     """Fig. 14(b): mu_a and mu_t against r/h."""
     fig, ax = plt.subplots(figsize=(7, 4.2), dpi=110)
     k1 = list(PAPER_TABLE1)
-    sims = [results["table1"][first_run(k)] for k in k1]
-    mu = sims[0]["scenario"]["cell"]["friction"]
+    sims = [point_contact_summary(results["table1"][first_run(k)]) for k in k1]
+    cell = as_object(sims[0].scenario["cell"], "scenario.cell")
+    mu = as_float(cell["friction"], "cell.friction")
     ks = np.linspace(0, 4.2, 200)
     ax.plot(ks, [theory.mu_axial(mu, k) for k in ks], "C0-", lw=1, label="mu_a, Eq. 9")
     ax.plot(ks, [theory.mu_tangential(mu, k) for k in ks], "C1-", lw=1, label="mu_t, Eq. 10")
-    ax.plot(k1, [s["mu_a"] for s in sims], "C0o", label="mu_a screwbench")
-    ax.plot(k1, [s["mu_t"] for s in sims], "C1o", label="mu_t screwbench")
+    ax.plot(k1, [_nan(s.mu_a) for s in sims], "C0o", label="mu_a screwbench")
+    ax.plot(k1, [_nan(s.mu_t) for s in sims], "C1o", label="mu_t screwbench")
     ax.plot(k1, [PAPER_TABLE1[k][1] for k in k1], "C0x", label="mu_a paper (Table 1)")
     ax.plot(k1, [PAPER_TABLE1[k][0] for k in k1], "C1x", label="mu_t paper (Table 1)")
     ax.set_xlabel("screw parameter r/h")
@@ -206,7 +211,7 @@ def _fig_wrench_vs_depth(
     plt.close(fig)
 
 
-def _run_of(folder: Path, summaries: dict[str, RunSummary], speed: float, k: float) -> np.ndarray:
+def _run_of(folder: Path, summaries: Family, speed: float, k: float) -> np.ndarray:
     """The timeseries of the first repeat at (speed, r/h) of a family."""
     for name, s in summaries.items():
         key = run_strategy(s)
@@ -216,7 +221,7 @@ def _run_of(folder: Path, summaries: dict[str, RunSummary], speed: float, k: flo
     raise KeyError(f"no run at v_a {speed} and r/h {k} in {folder}")
 
 
-def fig_19_20(out: Path, results: dict[str, Any], figs: Path) -> None:
+def fig_19_20(out: Path, results: ReportResults, figs: Path) -> None:
     t5, sp = out / "runs" / "table5" / "runs", out / "runs" / "speeds" / "runs"
     runs19 = []
     for speed, color in ((0.5, "C0"), (1.0, "C1"), (2.0, "C2")):
@@ -238,7 +243,7 @@ def fig_19_20(out: Path, results: dict[str, Any], figs: Path) -> None:
     )
 
 
-def fig_sensitivity(entries: list[dict[str, Any]], path: Path) -> None:
+def fig_sensitivity(entries: list[SensitivityEntry], path: Path) -> None:
     """A tornado chart: per unknown, the change of R'_Fz at r/h 1 and 2 (pp) and of the linear
     F_z (%) from the low to the high end of its range, the largest on top."""
     order = sorted(
@@ -265,3 +270,8 @@ def fig_sensitivity(entries: list[dict[str, Any]], path: Path) -> None:
     fig.tight_layout()
     fig.savefig(path)
     plt.close(fig)
+
+
+def _nan(value: float | None) -> float:
+    """A number to plot (NaN, a gap, for what was not measured)."""
+    return float("nan") if value is None else value

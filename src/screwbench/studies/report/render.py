@@ -17,6 +17,7 @@ from screwbench.studies.report.families import (
     PAPER_TABLE2,
     SPEEDS,
     Plan,
+    ReportResults,
 )
 from screwbench.studies.scorecard import TableScore
 from screwbench.studies.sensitivity import HEADER as SENSITIVITY_HEADER
@@ -60,7 +61,7 @@ def _html_table(header: list[str], rows: list[list[Any]]) -> str:
 Section = tuple[str, str, list[tuple[list[str], list[list[Any]]]], str | None]
 
 
-def write_report(out: Path, results: dict[str, Any], plan: Plan, elapsed_s: float) -> Path:
+def write_report(out: Path, results: ReportResults, plan: Plan, elapsed_s: float) -> Path:
     """report.md, report.html and figures/ from the families' results."""
     figs = out / "figures"
     figs.mkdir(parents=True, exist_ok=True)
@@ -90,7 +91,7 @@ def _score_name(score: TableScore, scores: list[TableScore]) -> str:
     return f"{score.table}, {score.quantity}"
 
 
-def _sections(results: dict[str, Any], plan: Plan) -> list[Section]:
+def _sections(results: ReportResults, plan: Plan) -> list[Section]:
     """(heading, text, [(header, rows)], figure) of each section of the report."""
     table_scores = tables.scores(results)
     return [
@@ -263,7 +264,7 @@ def _write_pages(out: Path, figs: Path, intro: str, sections: list[Section]) -> 
     (out / "report.html").write_text("\n".join(page) + "\n")
 
 
-def _headline(results: dict[str, Any], plan: Plan) -> dict[str, Any]:
+def _headline(results: ReportResults, plan: Plan) -> dict[str, Any]:
     """The numbers the issue's criteria name, in one place (also for tests)."""
     t1 = tables.point_contact_rows(results["table1"], PAPER_TABLE1)
     t2 = {

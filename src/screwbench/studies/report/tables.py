@@ -9,7 +9,7 @@ from typing import Any
 import numpy as np
 
 from screwbench.control import REFERENCE, strategy_for
-from screwbench.experiments.base import run_speed
+from screwbench.experiments.base import run_seed, run_speed, summary_value
 from screwbench.experiments.clearance import Clearance
 from screwbench.experiments.point_contact import point_contact_summary
 from screwbench.sim.summary import RunSummary
@@ -21,7 +21,9 @@ from screwbench.studies.report.families import (
     PAPER_TABLE5,
     SPEEDS,
     TABLE5_R_OVER_H,
+    Family,
     Plan,
+    ReportResults,
     first_run,
 )
 from screwbench.studies.scorecard import (
@@ -35,7 +37,7 @@ from screwbench.studies.scorecard import (
 
 
 def point_contact_rows(
-    summaries: dict[str, RunSummary], paper: dict[float, tuple[float, float, float]]
+    summaries: Family, paper: dict[float, tuple[float, float, float]]
 ) -> list[list[Any]]:
     rows = []
     for k, (p_mt, p_ma, p_k) in paper.items():
@@ -79,7 +81,7 @@ POINT_HEADER = [
 ]
 
 
-def table4_rows(results: dict[str, Any]) -> list[list[Any]]:
+def table4_rows(results: ReportResults) -> list[list[Any]]:
     rows = []
     for k, (p_mt, p_fa, p_hw, p_h) in PAPER_TABLE4.items():
         t, s = results["taper"][first_run(k)], results["straight"][first_run(k)]
@@ -91,18 +93,18 @@ def table4_rows(results: dict[str, Any]) -> list[list[Any]]:
                 p_mt,
                 p_hw,
                 100 * p_hw / p_h if p_h else None,
-                t["fa_n"],
-                t["mt_nm"],
-                t["h_w_mm"],
-                100 * t["h_w_mm"] / t["h_w_theory_mm"] if k else None,
-                s["fa_theory_n"],
-                s["fa_n"],
-                s["mt_theory_nm"],
-                s["mt_nm"],
-                100 * s["h_w_mm"] / s["h_w_theory_mm"] if k else None,
-                t["fa_peak_n"],
-                t["mt_peak_nm"],
-                100 * t["h_w_peaks_mm"] / t["h_w_theory_mm"] if k else None,
+                summary_value(t, "fa_n"),
+                summary_value(t, "mt_nm"),
+                summary_value(t, "h_w_mm"),
+                _rate_pct(t, "h_w_mm") if k else None,
+                summary_value(s, "fa_theory_n"),
+                summary_value(s, "fa_n"),
+                summary_value(s, "mt_theory_nm"),
+                summary_value(s, "mt_nm"),
+                _rate_pct(s, "h_w_mm") if k else None,
+                summary_value(t, "fa_peak_n"),
+                summary_value(t, "mt_peak_nm"),
+                _rate_pct(t, "h_w_peaks_mm") if k else None,
             ]
         )
     return rows
@@ -130,7 +132,7 @@ TABLE4_HEADER = [
 ]
 
 
-def ratios(summaries: dict[str, RunSummary], speed: float) -> list[list[Any]]:
+def ratios(summaries: Family, speed: float) -> list[list[Any]]:
     """R'_Fz per r/h at one speed over the repeats: theory, paper, mean, std, difference, as the
     clearance experiment compares them (invalid runs never enter a ratio: `note` says why)."""
     rows = Clearance().comparison_rows(list(summaries.values()))
@@ -168,7 +170,7 @@ TABLE5_HEADER = [
 ]
 
 
-def scores(results: dict[str, Any]) -> list[TableScore]:
+def scores(results: ReportResults) -> list[TableScore]:
     """The scorecard of Tables 1, 2, 4, 5 (`studies.scorecard`)."""
     out = [point_contact_score("Table 1", results["table1"].values(), PAPER_TABLE1)]
     for setting, (_, rows) in PAPER_TABLE2.items():
@@ -208,7 +210,7 @@ PREDICTION_HEADER = [
 ]
 
 
-def prediction_rows(results: dict[str, Any]) -> list[list[Any]]:
+def prediction_rows(results: ReportResults) -> list[list[Any]]:
     """Fig. 19's speeds and Fig. 20's r/h: R'_Fz predicted with its band (Table 5's procedure,
     `table5_score`), nothing refitted per speed; the paper measured R' at 1 mm/s only (Table 5)
     and says the law does not change with the speed (Fig. 19)."""
@@ -264,14 +266,10 @@ def _band_text(r: ScoreRow) -> str | None:
     return "one repeat: no band" if r.sim is not None and r.repeats < 2 else None
 
 
-def ablation_rows(results: dict[str, Any], plan: Plan) -> list[list[Any]]:
+def ablation_rows(results: ReportResults, plan: Plan) -> list[list[Any]]:
     """Per cause switched off: Table 5's R'_Fz per r/h and RMS against the paper (same draws
     as the full model's first repeats), and Table 1's for the anisotropy."""
-    subset = [
-        s
-        for s in results["table5"].values()
-        if s["scenario"]["run"]["seed"] < plan.ablation_repeats
-    ]
+    subset = [s for s in results["table5"].values() if run_seed(s) < plan.ablation_repeats]
     cases = [("none (the full model)", table5_score(subset))]
     cases += [(name, table5_score(fam.values())) for name, fam in results["ablations"].items()]
     cases.append((NORMAL_FORCE_ABLATION, table5_score(subset, hold_normal_force=True)))
@@ -302,3 +300,11 @@ ABLATION_HEADER = [
     "Table 1 k'/k RMS vs paper (pp)",
     "Table 1 median k'/k (%)",
 ]
+
+
+def _rate_pct(summary: RunSummary, key: str) -> float:
+    """An interference run's wrench pitch `key` over Eq. 39's h_W, in % (Table 4's R_h)."""
+    value, theory_mm = summary_value(summary, key), summary_value(summary, "h_w_theory_mm")
+    if value is None or not theory_mm:
+        raise ValueError(f"{key}: the run has no reading ({summary.reason})")
+    return 100 * value / theory_mm
