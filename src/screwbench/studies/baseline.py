@@ -58,7 +58,7 @@ from screwbench.provenance import versions
 from screwbench.scenario import load_scenario
 from screwbench.studies.baseline_schema import BaselineError, tolerance, validate_content
 from screwbench.studies.grid import R_OVER_H, STRATEGY, grid_overrides, grid_size
-from screwbench.studies.jobs.job import Job, row_text
+from screwbench.studies.jobs.job import Job, Row, row_number, row_text
 from screwbench.studies.jobs.runner import SweepInterruptedError, run_jobs, validate_jobs
 from screwbench.studies.size import check_size
 from screwbench.version import __version__
@@ -251,8 +251,8 @@ def ratio_stats(linear: list[dict], screw: list[dict]) -> dict[str, Any]:
     reason = "; ".join(
         dict.fromkeys(f"{r['name']}: {r.get('warnings') or r.get('reason')}" for r in bad)
     )
-    lin = [r["mean_fz_window_n"] for r in linear if r not in bad and _has_fz(r)]
-    scr = [r["mean_fz_window_n"] for r in screw if r not in bad and _has_fz(r)]
+    lin = [f for r in linear if r not in bad and (f := _fz(r)) is not None]
+    scr = [f for r in screw if r not in bad and (f := _fz(r)) is not None]
     out: dict[str, Any] = {
         "linear_fz_n": float(np.mean(lin)) if lin else None,
         "linear_fz_sd_n": float(np.std(lin, ddof=1)) if len(lin) > 1 else None,
@@ -267,9 +267,12 @@ def ratio_stats(linear: list[dict], screw: list[dict]) -> dict[str, Any]:
     # The spread from each repeat's own screw / linear ratio: a repeat's runs share its draw
     # (fixture error, sensor bias), which cancels in the pair but not across repeats.
     paired = [
-        100 * s["mean_fz_window_n"] / r["mean_fz_window_n"]
+        100 * f_screw / f_linear
         for r, s in zip(linear, screw, strict=False)
-        if r not in bad and s not in bad and _has_fz(r) and _has_fz(s) and r["mean_fz_window_n"]
+        if r not in bad
+        and s not in bad
+        and (f_screw := _fz(s)) is not None
+        and (f_linear := _fz(r))  # (not None, not zero)
     ]
     spread = np.array(paired) if len(paired) > 1 else ratios
     std = float(spread.std(ddof=1)) if len(spread) > 1 else None
@@ -285,11 +288,12 @@ def _not_valid(row: dict) -> bool:
 
 def usable_fz(row: dict) -> float | None:
     """A row's window F_z, or None when the run may not enter a ratio or has none."""
-    return None if _not_valid(row) else row.get("mean_fz_window_n")
+    return None if _not_valid(row) else _fz(row)
 
 
-def _has_fz(row: dict) -> bool:
-    return row.get("mean_fz_window_n") is not None
+def _fz(row: Row) -> float | None:
+    """A row's window F_z (`InsertionSummary.mean_fz_window_n`, a results column)."""
+    return row_number(row, "mean_fz_window_n")
 
 
 def load_baseline(path: str | Path) -> dict[str, Any]:
