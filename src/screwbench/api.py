@@ -37,7 +37,7 @@ def run_scenario(
 
 def sweep(
     scenario_path: str | Path,
-    grid: dict[str, list[JsonValue]],
+    grid: Mapping[str, JsonValue],
     out_dir: str | Path,
     **options: Any,
 ) -> Any:

@@ -8,6 +8,7 @@ import pytest
 from conftest import SCENARIOS, SHORT, one_line_error, run_cli
 from screwbench import load_scenario
 from screwbench.errors import ScrewbenchError
+from screwbench.sim.summary import RunSummary
 
 TABLE5 = SCENARIOS / "table5.yaml"
 
@@ -79,6 +80,10 @@ def test_the_screw_plans_for_the_diameters_the_run_draws():
     assert 20e-6 <= inputs.clearance_m <= 62e-6  # ISO 286: H7 +21/0, f7 -20/-41 um on 20 mm
 
 
+def _summaries(*trees):
+    return [RunSummary.from_json_dict({"status": "inserted", **tree}) for tree in trees]
+
+
 def test_the_twist_turns_about_the_peg_the_run_draws():
     # Eq. 42's pitch h = r / (r/h) uses the peg's radius: at 50 mm the drawn peg's, not the
     # file's 29.96 mm (a run labelled r/h 1 would turn at r/h 1.67), and such a part is not
@@ -90,11 +95,11 @@ def test_the_twist_turns_about_the_peg_the_run_draws():
     assert screw_radius_m(scenario) == pytest.approx(0.5 * scenario.cell_config().peg_diameter_m)
     assert 24.98e-3 <= screw_radius_m(scenario) <= 24.9955e-3  # g6 on 50 mm: -9/-25 um
     paper = {"scenario": {"cell": {"peg_diameter_mm": 29.96, "hole_diameter_mm": 30.0}}}
-    assert _papers_part([paper])
+    assert _papers_part(_summaries(paper))
     fitted = {"scenario": {"cell": {**paper["scenario"]["cell"], "fit": "H7/g6"}}}
-    assert not _papers_part([fitted])
+    assert not _papers_part(_summaries(fitted))
     drawn = {**paper, "peg_diameter_mm": 29.9871, "hole_diameter_mm": 30.005}
-    assert not _papers_part([drawn])
+    assert not _papers_part(_summaries(drawn))
 
 
 def test_a_peg_diameter_the_fit_replaces_is_noted():

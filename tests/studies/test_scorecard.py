@@ -4,6 +4,7 @@ import pytest
 
 from conftest import SCENARIOS
 from screwbench import load_scenario
+from screwbench.sim.summary import RunSummary
 from screwbench.studies.unknowns import CALIBRATED, UNKNOWNS
 
 
@@ -28,17 +29,23 @@ def _table4_summaries(values_pct):
     return [{"scenario": scenario, "h_w_mm": v / 100, "h_w_theory_mm": 1.0} for v in values_pct]
 
 
+def _summaries(*trees):
+    """The run summaries of these summary.json contents (an interference fit's readings are its
+    `extra`)."""
+    return [RunSummary.from_json_dict({"status": "inserted", **tree}) for tree in trees]
+
+
 def test_one_repeat_has_no_band_and_says_so():
     from screwbench.studies.report.tables import score_rows, score_summary_rows
     from screwbench.studies.scorecard import table4_score
 
-    one = table4_score(_table4_summaries([80.0]))
+    one = table4_score(_summaries(*_table4_summaries([80.0])))
     row = next(r for r in one.rows if r.label == "r/h 1")
     assert row.sim == 80.0 and row.band is None and row.inside is None
     assert one.inside_text == "one repeat: no band"
     assert score_summary_rows([one])[0][5] == "one repeat: no band"
     assert [r[4] for r in score_rows(one) if r[0] == "r/h 1"] == ["one repeat: no band"]
-    three = table4_score(_table4_summaries([80.0, 90.0, 100.0]))
+    three = table4_score(_summaries(*_table4_summaries([80.0, 90.0, 100.0])))
     row = next(r for r in three.rows if r.label == "r/h 1")
     assert row.band == (90.0 - 1.96 * 10.0, 90.0 + 1.96 * 10.0)  # mean +- 1.96 sd (sd = 10)
     assert three.inside_text.endswith("of 1")
@@ -81,10 +88,10 @@ def test_table4_scores_the_papers_reading_and_its_wrench_against_eq_9_on_its_lin
         SCENARIOS / "interference_taper.yaml", ["controller.strategy=linear"]
     ).to_dict()
     linear = {"scenario": linear_scenario, "fa_peak_n": 60.0, "mt_peak_nm": 0.0}
-    peaks = table4_score([screw, linear], "peaks")
+    peaks = table4_score(_summaries(screw, linear), "peaks")
     assert next(r for r in peaks.rows if r.label == "r/h 1").sim == 90.0
     assert "paper's reading" in peaks.quantity
-    fa, mt = table4_wrench_scores([screw, linear], "peaks")
+    fa, mt = table4_wrench_scores(_summaries(screw, linear), "peaks")
     assert fa.unit == "N" and mt.unit == "N m"
     row = next(r for r in fa.rows if r.label == "r/h 1")
     assert row.theory == pytest.approx(58.73 / math.sqrt(2), rel=1e-12)
@@ -110,9 +117,12 @@ def test_table4_scores_the_steady_stroke_ends_and_shows_the_peaks_beside():
         SCENARIOS / "interference_taper.yaml", ["controller.strategy=linear"]
     ).to_dict()
     linear = {"scenario": linear_scenario, "fa_n": 55.0, "fa_peak_n": 60.0, "mt_peak_nm": 0.0}
-    scored = [table4_score([screw, linear]), *table4_wrench_scores([screw, linear])]
-    beside = [table4_score([screw, linear], "peaks"),
-              *table4_wrench_scores([screw, linear], "peaks")]  # fmt: skip
+    scored = [
+        table4_score(_summaries(screw, linear)),
+        *table4_wrench_scores(_summaries(screw, linear)),
+    ]
+    beside = [table4_score(_summaries(screw, linear), "peaks"),
+              *table4_wrench_scores(_summaries(screw, linear), "peaks")]  # fmt: skip
     assert all(t.scored and t.to_dict()["scored"] for t in scored)
     assert not any(t.scored or t.to_dict()["scored"] for t in beside)
     rh, fa, mt = ({r.label: r.sim for r in t.rows} for t in scored)
@@ -131,7 +141,11 @@ def test_the_report_scores_table4_steady_first_and_the_peaks_beside():
 
     screw = _table4_summaries([80.0])[0]
     screw.update(h_w_peaks_mm=0.9, fa_n=20.0, mt_nm=0.25, fa_peak_n=30.0, mt_peak_nm=0.5)
-    t4 = [t for t in tables.scores(_empty_results({"r": screw})) if t.table == "Table 4"]
+    t4 = [
+        t
+        for t in tables.scores(_empty_results({"r": _summaries(screw)[0]}))
+        if t.table == "Table 4"
+    ]
     assert [t.scored for t in t4] == [True] * 3 + [False] * 3
     assert next(r for r in t4[0].rows if r.label == "r/h 1").sim == 80.0
     assert next(r for r in t4[3].rows if r.label == "r/h 1").sim == 90.0
@@ -159,7 +173,7 @@ def test_the_table4_figure_is_drawn_from_summaries(tmp_path):
         summaries.append({"scenario": scenario, **readings, "stroke_deg": 3.4 * k,
                           "windup_deg": 0.03})  # fmt: skip
     path = tmp_path / "table4.png"
-    fig_table4(summaries, path)
+    fig_table4(_summaries(*summaries), path)
     assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and path.stat().st_size > 20_000
 
 

@@ -338,7 +338,9 @@ def plot_wrench_vs_time(result: RunResult, path: Path) -> None:
     ax_m.set_xlabel("time (s); shaded: linear stage, then screw stage")
     k = s.k_measured
     ax.set_title(
-        f"point contact, r/h = {s.k:g}: k' = {k:.3f}" if k is not None else "point contact"
+        f"point contact, r/h = {number(s.k, 'g')}: k' = {k:.3f}"
+        if k is not None
+        else "point contact"
     )
     fig.tight_layout()
     fig.savefig(path)
@@ -362,9 +364,10 @@ class PointContact(Experiment):
     def result_line(self, scenario: Scenario, summary: RunSummary) -> str:
         s = point_contact_summary(summary)
         return (
-            f"mu_a = {number(s.mu_a, '.4f')} (Eq. 12: {s.mu_a_theory:.4f}), mu_t = "
-            f"{number(s.mu_t, '.4f')} ({s.mu_t_theory:.4f}), k' = "
-            f"{number(s.k_measured, '.3f')} (k = {s.k:g}), N = {number(s.normal_n, '.1f')} N, "
+            f"mu_a = {number(s.mu_a, '.4f')} (Eq. 12: {number(s.mu_a_theory, '.4f')}), mu_t = "
+            f"{number(s.mu_t, '.4f')} ({number(s.mu_t_theory, '.4f')}), k' = "
+            f"{number(s.k_measured, '.3f')} (k = {number(s.k, 'g')}), "
+            f"N = {number(s.normal_n, '.1f')} N, "
             f"{number(s.realtime_factor, '.1f')}x realtime"
         )
 

@@ -6,9 +6,10 @@ point of the jamming diagram, Eq. 21-24; `PointContactSummary`: the bench of Eq.
 A summary is written as JSON by `RunSummary.to_json_dict` (its fields in declaration order, the
 same keys and order summary.json always had) and read back by `RunSummary.from_json_dict`,
 which also reads the summary.json of older versions: a key the class does not declare is kept
-in `extra` (and written back where it stood), a field the file lacks takes its default (None:
-"not recorded"). An experiment's own numbers that no class declares (the interference fit's
-f_a, M_t, h_W: `experiments.interference`) go in `extra` too (`with_extra`).
+in `extra` (and written back, after the class's own keys), a field the file lacks takes its
+default (None: "not recorded"). An experiment's own numbers that no class declares (the
+interference fit's f_a, M_t, h_W: `experiments.interference`) go in `extra` too
+(`with_extra`).
 """
 
 from __future__ import annotations
@@ -66,7 +67,7 @@ def _omit_none(load: Callable[[JsonValue], object] | None = None) -> Any:
 
 
 def _loaded(load: Callable[[JsonValue], object]) -> Any:
-    """A required-in-spirit field read from JSON through `load` (None when the file lacks it)."""
+    """A field read from JSON through `load` (None when the file lacks it or has null)."""
     return field(default=None, metadata={"load": load})
 
 
@@ -222,7 +223,7 @@ class RunSummary(_Record):
     checks: RunChecks | None
 
     @classmethod
-    def from_json_dict(cls, data: JsonMapping) -> Any:
+    def from_json_dict(cls, data: JsonMapping) -> RunSummary:
         """A summary from summary.json's object: `RunSummary.from_json_dict` picks the class by
         the scenario's experiment (`summary_class`).
 
@@ -232,7 +233,8 @@ class RunSummary(_Record):
         if "scenario" not in data or "status" not in data:
             raise ValueError("not a run's summary (no scenario or status)")
         target = summary_class(data) if cls is RunSummary else cls
-        return target(**target._fields_from(data))
+        summary: RunSummary = target(**target._fields_from(data))
+        return summary
 
     @property
     def experiment(self) -> str:
@@ -331,12 +333,12 @@ class PointContactSummary(RunSummary):
     status: str
     reason: str = ""
     experiment_name: ClassVar[str] = "point_contact"
-    beta0_deg: float
-    k: float
+    beta0_deg: float | None = None
+    k: float | None = None
     # Eq. 12: on the edge h becomes h cos(alpha), so f_t / f_a = k / cos(alpha).
-    k_theory: float
-    mu_a_theory: float
-    mu_t_theory: float
+    k_theory: float | None = None
+    mu_a_theory: float | None = None
+    mu_t_theory: float | None = None
     sim_time_s: float = 0.0
     max_abs_force_n: float = 0.0
     max_abs_mz_nm: float = 0.0

@@ -58,8 +58,9 @@ from screwbench.provenance import versions
 from screwbench.scenario import load_scenario
 from screwbench.studies.baseline_schema import BaselineError, tolerance, validate_content
 from screwbench.studies.grid import R_OVER_H, STRATEGY, grid_overrides, grid_size
-from screwbench.studies.jobs.job import Job, Row, row_number, row_text
+from screwbench.studies.jobs.job import Job
 from screwbench.studies.jobs.runner import SweepInterruptedError, run_jobs, validate_jobs
+from screwbench.studies.jobs.store import Row, row_number, row_text
 from screwbench.studies.size import check_size
 from screwbench.version import __version__
 

@@ -19,8 +19,9 @@ from screwbench.outputs.folders import check_folder
 from screwbench.scenario import load_yaml
 from screwbench.sim.summary import RunSummary
 from screwbench.studies.compare import Comparison, RunRecord, write_comparison
-from screwbench.studies.jobs.job import Job, row_text
+from screwbench.studies.jobs.job import Job
 from screwbench.studies.jobs.runner import SWEEP_OUTPUTS, run_jobs, validate_jobs
+from screwbench.studies.jobs.store import row_text
 from screwbench.studies.size import check_size
 
 R_OVER_H = "controller.r_over_h"
@@ -150,7 +151,7 @@ def _values(axis: Any) -> list[Any]:
 
 def run_grid(
     scenario_path: Path,
-    grid: dict[str, list[Any]],
+    grid: Mapping[str, JsonValue],
     out_dir: Path,
     *,
     repeats: int = 1,
@@ -171,17 +172,17 @@ def run_grid(
     runs need `yes`. String paths are fine.
     """
     scenario_path, out_dir = Path(scenario_path), Path(out_dir)
-    grid = {k: _values(v) for k, v in grid.items()}
-    check_size(grid_size(grid) * repeats, yes)
+    axes = {k: _values(v) for k, v in grid.items()}
+    check_size(grid_size(axes) * repeats, yes)
     check_folder(out_dir, "sweep")
     # the grid's own axes as columns of results.* and, where they vary beyond r/h and speed, as
     # groups of the comparison (the comparison's rows are per strategy, r/h and speed; a seed
     # axis's runs are repeats of one point, pooled with the --repeats)
     pooled = {R_OVER_H, STRATEGY, SEED, "controller.insertion_speed_mm_s"}
-    columns = [k for k in grid if k != R_OVER_H]
+    columns = [k for k in axes if k != R_OVER_H]
     jobs = [
         Job(name, tuple(ov), {k: _value_of(ov, k) for k in columns})
-        for name, ov in grid_overrides(grid, repeats)
+        for name, ov in grid_overrides(axes, repeats)
     ]
     fingerprints = validate_jobs(scenario_path, jobs, monitor)  # every point, before any runs
     rows = run_jobs(
@@ -206,7 +207,7 @@ def run_grid(
         for r in rows
         if r["status"] != "failed"
     ]
-    varied = [k for k in grid if k not in pooled and len(grid[k]) > 1]
+    varied = [k for k in axes if k not in pooled and len(axes[k]) > 1]
     return write_comparison(records, out_dir, varied)
 
 

@@ -23,7 +23,7 @@ from screwbench.scenario.yaml_io import DuplicateKeyError
 from screwbench.sim.summary import RunSummary
 from screwbench.sim.validity import passed_through
 from screwbench.studies.jobs import Job, run_jobs, validate_jobs
-from screwbench.studies.jobs.job import Row, row_number, row_text
+from screwbench.studies.jobs.store import Row, row_number, row_text
 from screwbench.studies.size import check_size
 
 

@@ -282,7 +282,7 @@ def point_contact_score(
         runs = [point_contact_summary(s) for s in _screw_at(summaries, k)]
         values = [100 * s.k_measured / k for s in runs if s.k_measured is not None]
         with_k = [s for s in runs if s.k_measured is not None]
-        theory_k = with_k[0].k_theory if with_k else k
+        theory_k = with_k[0].k_theory if with_k and with_k[0].k_theory is not None else k
         rows.append(_repeats_row(f"k {k:g}", values, 100 * k_paper / k, 100 * theory_k / k))
     cal = ["median k'/k: " + CALIBRATED[("table1", "median k'/k")]] if table == "Table 1" else []
     return TableScore(

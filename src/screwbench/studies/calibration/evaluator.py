@@ -33,8 +33,9 @@ from screwbench.studies.calibration.keys import FitKey, overrides
 from screwbench.studies.calibration.log_set import job_tags
 from screwbench.studies.calibration.logs import MeasuredLog
 from screwbench.studies.calibration.residual import CHANNELS, bins_with_free_space
-from screwbench.studies.jobs.job import Job, Row
+from screwbench.studies.jobs.job import Job
 from screwbench.studies.jobs.runner import SweepInterruptedError
+from screwbench.studies.jobs.store import Row
 from screwbench.studies.size import describe_time
 
 # The logs' fixture: one clamping, no draw (module docstring).

@@ -11,8 +11,9 @@ from contextlib import contextmanager
 from typing import Any
 
 from screwbench.errors import ConfigError
-from screwbench.studies.jobs.job import Job, Row
+from screwbench.studies.jobs.job import Job
 from screwbench.studies.jobs.monitor import Monitor
+from screwbench.studies.jobs.store import Row
 
 Record = Callable[[Row], None]
 

@@ -12,10 +12,11 @@ from pathlib import Path
 from typing import Any
 
 from screwbench.errors import EXIT_FAILED, ConfigError, ScrewbenchError
-from screwbench.studies.jobs.job import Job, Row, execute, failed_row
+from screwbench.studies.jobs.job import Job, execute, failed_row
 from screwbench.studies.jobs.parent_watch import PARENT_ENV, parent_death_signal
 from screwbench.studies.jobs.pool import IN_FLIGHT_PER_WORKER
 from screwbench.studies.jobs.stops import stops_deferred
+from screwbench.studies.jobs.store import Row
 
 PRELOAD = "screwbench.studies.jobs.parent_watch"  # a Dask preload: `parent_watch.dask_setup`
 

@@ -14,37 +14,7 @@ from screwbench.json_types import JsonValue
 from screwbench.outputs.run_folder import write_run, writers_without
 from screwbench.scenario import load_scenario
 from screwbench.sim.summary import InsertionSummary
-
-# A row of a sweep's results (rows/<name>.json, results.csv): its columns by name, JSON
-# values (the run's summary.json as a string in "summary").
-Row = dict[str, JsonValue]
-
-
-def row_text(row: Row, key: str) -> str:
-    """A text column of a row ("name", "status"); "" where it has none."""
-    value = row.get(key)
-    return "" if value is None else str(value)
-
-
-def row_number(row: Row, key: str) -> float | None:
-    """A numeric column of a row; None where it has none (or not a number)."""
-    value = row.get(key)
-    if isinstance(value, bool) or not isinstance(value, int | float):
-        return None
-    return float(value)
-
-
-def row_strings(row: Row, key: str) -> list[str]:
-    """A column of a row that holds a list of texts (the writers); [] where it has none."""
-    value = row.get(key)
-    return [str(v) for v in value] if isinstance(value, list) else []
-
-
-def row_prints(row: Row) -> dict[str, str] | None:
-    """The fingerprint a row was run with (None: an older row without one)."""
-    value = row.get("fingerprint")
-    return {k: str(v) for k, v in value.items()} if isinstance(value, dict) else None
-
+from screwbench.studies.jobs.store import Row
 
 # Summary fields that measure the machine, not the physics (left out of "identical" checks).
 TIMING_FIELDS = ("wall_time_s", "realtime_factor", "mj_step_time_s")

@@ -6,7 +6,7 @@ from __future__ import annotations
 from abc import ABC
 from dataclasses import dataclass
 
-from screwbench.studies.jobs.job import Row
+from screwbench.studies.jobs.store import Row
 
 
 @dataclass(frozen=True, kw_only=True)

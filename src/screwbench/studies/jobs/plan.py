@@ -10,8 +10,8 @@ from typing import TYPE_CHECKING
 
 from screwbench.outputs.run_folder import run_folder_problem
 from screwbench.provenance import what_changed
-from screwbench.studies.jobs.job import Row, row_prints, row_strings
 from screwbench.studies.jobs.monitor import SweepPlan
+from screwbench.studies.jobs.store import Row, row_prints, row_strings
 
 if TYPE_CHECKING:
     from screwbench.studies.jobs.job import Job

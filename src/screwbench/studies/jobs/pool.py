@@ -10,9 +10,10 @@ from collections.abc import Callable
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 
-from screwbench.studies.jobs.job import Job, Row, execute, failed_row
+from screwbench.studies.jobs.job import Job, execute, failed_row
 from screwbench.studies.jobs.monitor import Monitor
 from screwbench.studies.jobs.parent_watch import die_with_parent
+from screwbench.studies.jobs.store import Row
 
 IN_FLIGHT_PER_WORKER = 2  # jobs submitted ahead per worker
 

@@ -34,11 +34,11 @@ from screwbench.outputs.run_folder import writers_without
 from screwbench.provenance import fingerprint
 from screwbench.scenario import Scenario, load_scenario
 from screwbench.studies.jobs.backends import backend_for
-from screwbench.studies.jobs.job import Job, Row, failed_row, row_text
+from screwbench.studies.jobs.job import Job, failed_row
 from screwbench.studies.jobs.monitor import Monitor, SweepPlan
 from screwbench.studies.jobs.plan import kept_rows, plan_jobs
 from screwbench.studies.jobs.stops import ignore_stops
-from screwbench.studies.jobs.store import RowStore, write_results
+from screwbench.studies.jobs.store import Row, RowStore, row_text, write_results
 from screwbench.studies.size import run_seconds
 
 SWEEP_OUTPUTS = ("<every registered writer but rerun>",)  # `run_jobs`' default `writers`

@@ -1,5 +1,6 @@
 """Finished rows on disk: rows/<name>.json under a sweep folder (`RowStore`, the resumable
-record), and results.csv / results.parquet assembled from them (`write_results`)."""
+record), results.csv / results.parquet assembled from them (`write_results`), and the row
+itself (`Row`, JSON values) with its typed readers (`row_text`, `row_number`)."""
 
 from __future__ import annotations
 
@@ -8,8 +9,38 @@ import os
 from collections.abc import Iterable
 from pathlib import Path
 
+from screwbench.json_types import JsonValue
 from screwbench.outputs.folders import write_file
-from screwbench.studies.jobs.job import Row
+
+# A row of a sweep's results (rows/<name>.json, results.csv): its columns by name, JSON
+# values (the run's summary.json as a string in "summary").
+Row = dict[str, JsonValue]
+
+
+def row_text(row: Row, key: str) -> str:
+    """A text column of a row ("name", "status"); "" where it has none."""
+    value = row.get(key)
+    return "" if value is None else str(value)
+
+
+def row_number(row: Row, key: str) -> float | None:
+    """A numeric column of a row; None where it has none (or not a number)."""
+    value = row.get(key)
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        return None
+    return float(value)
+
+
+def row_strings(row: Row, key: str) -> list[str]:
+    """A column of a row that holds a list of texts (the writers); [] where it has none."""
+    value = row.get(key)
+    return [str(v) for v in value] if isinstance(value, list) else []
+
+
+def row_prints(row: Row) -> dict[str, str] | None:
+    """The fingerprint a row was run with (None: an older row without one)."""
+    value = row.get("fingerprint")
+    return {k: str(v) for k, v in value.items()} if isinstance(value, dict) else None
 
 
 class RowStore:

@@ -17,8 +17,9 @@ from screwbench.errors import RunsFailedError
 from screwbench.scenario import shipped_scenarios
 from screwbench.sim.summary import RunSummary
 from screwbench.studies.grid import grid_overrides
-from screwbench.studies.jobs.job import Job, Row, row_text
+from screwbench.studies.jobs.job import Job
 from screwbench.studies.jobs.runner import run_jobs
+from screwbench.studies.jobs.store import Row, row_text
 from screwbench.studies.sensitivity import SensitivityEntry, sensitivity_jobs, sensitivity_rows
 
 # Table 2's settings and the scenario of each.

@@ -42,7 +42,7 @@ def point_contact_rows(
     rows = []
     for k, (p_mt, p_ma, p_k) in paper.items():
         s = point_contact_summary(summaries[first_run(k)])
-        if s.k_measured is None or s.mu_a is None:
+        if s.k_measured is None or s.mu_a is None or s.mu_a_theory is None:
             raise ValueError(f"r/h {k:g}: the bench measured nothing ({s.reason})")
         rows.append(
             [
