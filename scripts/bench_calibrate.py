@@ -128,8 +128,8 @@ def validate(
             ],
         )
         result = run_scenario(run)
-        if result.summary.get("valid") is False:  # not a prediction (sim.validity)
-            invalid.append(result.summary["invalid_reasons"][0])
+        if not result.summary.is_valid:  # not a prediction (sim.validity)
+            invalid.append(result.summary.invalid_reasons[0])
             continue
         predicted.append(mean_fz(result.table[:, FZ], result.table[:, DEPTH], window))
     mean, sd = float(np.mean(predicted)), float(np.std(predicted, ddof=1))

@@ -67,7 +67,8 @@ def _one(overrides: list[str]) -> dict:
     except ScrewbenchError as exc:  # e.g. a transition draw of a fit: refused, not simulated
         return {"status": "refused", "valid": False, "why": str(exc)}
     keys = ("status", "valid", "mean_fz_window_n", "wall_time_s", "mj_steps")
-    return {**{k: s.get(k) for k in keys}, "passed_through": passed_through(s)}
+    tree = s.to_json_dict()
+    return {**{k: tree.get(k) for k in keys}, "passed_through": passed_through(s.invalid_reasons)}
 
 
 def _mean(values: list[float]) -> float | None:
