@@ -47,7 +47,7 @@ SMOKE = ["run.depth_mm=2", "run.window_mm=[0,2]"]  # the runs of --smoke
 def _one(overrides: list[str]) -> dict:
     s = run_scenario(load_scenario(SCENARIO, overrides)).summary
     keys = ("status", "valid", "max_penetration_mm", "mean_fz_window_n", "wall_time_s", "mj_steps")
-    return {k: s.get(k) for k in (*keys, "refined_periods", "unresolved_periods")}
+    return {k: getattr(s, k) for k in (*keys, "refined_periods", "unresolved_periods")}
 
 
 def _mean(values: list[float]) -> float | None:

@@ -50,6 +50,7 @@ from screwbench import build_cell, run_scenario
 from screwbench.cell.motion import press_against_wall
 from screwbench.cell.run_state import RunState
 from screwbench.errors import ScrewConstraintWarning
+from screwbench.experiments.base import insertion_summary
 from screwbench.scenario import load_scenario
 from screwbench.studies.random_sweep import load_sweep_file, random_jobs
 
@@ -248,15 +249,15 @@ def jam_floor(draws: int, free_step_s: float, speedup: float, extra: tuple[str, 
             warnings.simplefilter("ignore", ScrewConstraintWarning)
             scenario = load_scenario(job.scenario or sweep.scenario, [*job.overrides, *extra])
         try:
-            s = run_scenario(scenario).summary
+            s = insertion_summary(run_scenario(scenario).summary)
         except Exception as exc:  # a failing run is counted, its time left out
             key = f"failed ({type(exc).__name__})"
             statuses[key] = statuses.get(key, 0) + 1
             continue
-        t["sim"] += s["sim_time_s"]
-        t["wall"] += s["wall_time_s"]
-        t["step"] += s["mj_step_time_s"]
-        statuses[s["status"]] = statuses.get(s["status"], 0) + 1
+        t["sim"] += s.sim_time_s
+        t["wall"] += s.wall_time_s
+        t["step"] += s.mj_step_time_s or 0.0
+        statuses[s.status] = statuses.get(s.status, 0) + 1
     if not t["step"]:
         print(f"jam study, first {draws} draws: no run finished ({statuses})")
         return

@@ -37,6 +37,7 @@ from unittest import mock
 
 import screwbench.sim.insertion as insertion
 from screwbench import run_scenario
+from screwbench.experiments.base import insertion_summary
 from screwbench.scenario import load_scenario
 from screwbench.studies.grid import run_grid
 from screwbench.studies.random_sweep import run_sweep_file
@@ -62,12 +63,13 @@ def _single(overrides: list[str]) -> dict[str, float]:
         return out
 
     with mock.patch.object(insertion._Loop, "run", timed):
-        s = run_scenario(load_scenario(SCENARIO, overrides)).summary
+        s = insertion_summary(run_scenario(load_scenario(SCENARIO, overrides)).summary)
+    step_s = s.mj_step_time_s or 0.0
     return {
-        "wall_s": s["wall_time_s"],
-        "step_s": s["mj_step_time_s"],
-        "sim_s": s["sim_time_s"],
-        "python_us": 1e6 * (loop["loop_s"] - s["mj_step_time_s"]) / loop["periods"],
+        "wall_s": s.wall_time_s,
+        "step_s": step_s,
+        "sim_s": s.sim_time_s,
+        "python_us": 1e6 * (loop["loop_s"] - step_s) / loop["periods"],
     }
 
 

@@ -55,7 +55,7 @@ def _run(job: tuple[str, float, tuple[str, ...]]) -> tuple[str, float, dict[str,
     case, k, extra = job
     strategy = ["controller.strategy=linear"] if k == 0 else [f"controller.r_over_h={k:g}"]
     scenario = load_scenario(TAPER, [*CASES[case][1], *strategy, *extra])
-    return case, k, run_scenario(scenario).summary
+    return case, k, run_scenario(scenario).summary.to_json_dict()  # (its extra keys: f_a, M_t, h_W)
 
 
 def _rms(values: dict[float, float]) -> float:

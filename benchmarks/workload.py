@@ -32,6 +32,7 @@ import screwbench.cell.run_state as run_state
 import screwbench.cell.stages as stages
 import screwbench.cell.stepping as stepping
 from screwbench import load_scenario, run_scenario
+from screwbench.experiments.base import insertion_summary
 
 ROOT = Path(__file__).resolve().parents[1]
 RUNS = {
@@ -90,9 +91,9 @@ def main() -> None:
             scenario = load_scenario(ROOT / "scenarios" / "table5.yaml", [*overrides, *depth])
             for variant, names in VARIANTS.items():
                 with _variant(names):
-                    s = run_scenario(scenario).summary
-                end_to_end = s["sim_time_s"] / s["wall_time_s"]
-                raw = s["sim_time_s"] / s["mj_step_time_s"]
+                    s = insertion_summary(run_scenario(scenario).summary)
+                end_to_end = s.sim_time_s / s.wall_time_s
+                raw = s.sim_time_s / (s.mj_step_time_s or float("nan"))
                 e, r = best[run, variant]
                 best[run, variant] = (max(e, end_to_end), max(r, raw))
     print(f"best of {args.rounds} interleaved rounds, {args.depth_mm:g} mm deep, realtime factors:")

@@ -101,7 +101,9 @@ def dump(out: Path, only: list[str]) -> None:
         scenario, overrides = CASES[name]
         result = run_scenario(load_scenario(ROOT / "scenarios" / scenario, overrides))
         tables[name] = result.table
-        summaries[name] = _numbers(result.summary)
+        summary = result.summary
+        tree = summary.to_json_dict() if hasattr(summary, "to_json_dict") else summary
+        summaries[name] = _numbers(tree)
     # (numpy's stub types savez's keywords as its `allow_pickle` flag's bool)
     np.savez(out.with_suffix(".npz"), **tables)  # type: ignore[arg-type]
     out.with_suffix(".json").write_text(json.dumps(summaries, default=repr))

@@ -18,6 +18,7 @@ import numpy as np
 
 import screwbench.cell.stepping as stepping
 from screwbench import run_scenario
+from screwbench.experiments.base import insertion_summary
 from screwbench.scenario import load_scenario
 from screwbench.studies.random_sweep import load_sweep_file, random_jobs
 
@@ -63,8 +64,8 @@ def main() -> None:
     else:
         print(f"no contact deeper than {args.deeper_um:g} um")
     print(
-        f"{args.job}: {summary['status']}, deepest {1e3 * summary['max_penetration_mm']:.2f} um "
-        f"at {summary['max_penetration_depth_mm']:.2f} mm"
+        f"{args.job}: {summary.status}, deepest {1e3 * summary.max_penetration_mm:.2f} um "
+        f"at {insertion_summary(summary).max_penetration_depth_mm or 0.0:.2f} mm"
     )
 
 

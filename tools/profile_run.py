@@ -96,8 +96,8 @@ def main() -> None:
     result = run_scenario(load_scenario(path, args))
     s = result.summary
     print(
-        f"{path.name} {' '.join(args)}: {s['status']}, {s['sim_time_s']:.1f} s simulated in "
-        f"{s['wall_time_s']:.2f} s (MuJoCo's timers on: slower than a plain run)"
+        f"{path.name} {' '.join(args)}: {s.status}, {s.sim_time_s:.1f} s simulated in "
+        f"{s.wall_time_s:.2f} s (MuJoCo's timers on: slower than a plain run)"
     )
     for name, (step_s, narrow_s, n) in per_stage.items():
         if n:

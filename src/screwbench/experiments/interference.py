@@ -48,8 +48,10 @@ from screwbench.experiments import insertion_setup
 from screwbench.experiments.base import Experiment, Progress, summary_number
 from screwbench.experiments.clearance import Clearance
 from screwbench.experiments.insertion_setup import run_insertion_scenario
+from screwbench.json_types import JsonValue, as_optional_float
 from screwbench.scenario.model import ExperimentSection, Scenario
 from screwbench.sim.result import CONTACT_NORMAL, DEPTH, DTHZ, FZ, MZ, RunResult
+from screwbench.sim.summary import RunSummary
 from screwbench.units import check_bounds, param
 
 
@@ -99,7 +101,7 @@ class InterferenceSection(ExperimentSection):
                 "must exceed cell.peg_diameter_mm (the tip), over a taper_length_mm inside the peg",
             )
 
-    def cell_presets(self) -> dict[str, Any]:
+    def cell_presets(self) -> dict[str, JsonValue]:
         """The rubber peg: round-nosed (Eq. 35-37's lead-in is the round nose's; a taper, with
         `taper_top_diameter_mm`), isotropic (a moulded peg has no turning lay), of the
         section's density."""
@@ -363,7 +365,7 @@ class Interference(Experiment):
 
     def run(self, scenario: Scenario, progress: Progress | None = None) -> RunResult:
         result = run_insertion_scenario(scenario, progress, screw_radius_m=screw_radius_m(scenario))
-        result.summary.update(summarize(scenario, result.table))
+        result.summary = result.summary.with_extra(summarize(scenario, result.table))
         return result
 
     def preflight(self, scenario: Scenario) -> None:
@@ -371,9 +373,10 @@ class Interference(Experiment):
 
     def validity(self, result: RunResult) -> tuple[list[str], list[str]]:
         warnings, invalid = insertion_setup.validity(result, radial_clearance_m=None)
-        if result.summary.get("reading_error"):
-            invalid.append(f"f_a and M_t not read: {result.summary['reading_error']}")
-        scatter = result.summary.get("normal_scatter") or 0.0
+        extra = result.summary.extra
+        if extra.get("reading_error"):
+            invalid.append(f"f_a and M_t not read: {extra['reading_error']}")
+        scatter = as_optional_float(extra.get("normal_scatter"), "normal_scatter") or 0.0
         if scatter > NORMAL_SCATTER_LIMIT:
             invalid.append(
                 f"the bore's patches chattered off the peg: its normal load scattered "
@@ -387,15 +390,15 @@ class Interference(Experiment):
     def figures(self, result: RunResult, folder: Path) -> list[str]:
         return _clearance().figures(result, folder)  # F_z against depth, as for a clearance fit
 
-    def result_line(self, scenario: Scenario, summary: dict[str, Any]) -> str:
+    def result_line(self, scenario: Scenario, summary: RunSummary) -> str:
         def num(key: str, fmt: str) -> str:
             return summary_number(summary, key, fmt)
 
         return (
-            f"depth {summary['depth_reached_mm']:.2f} mm, f_a = {num('fa_n', '.2f')} N "
+            f"depth {num('depth_reached_mm', '.2f')} mm, f_a = {num('fa_n', '.2f')} N "
             f"(Eq. 35: {num('fa_theory_n', '.2f')}), M_t = {num('mt_nm', '.3f')} N m "
             f"(Eq. 36: {num('mt_theory_nm', '.3f')}), h'_W = {num('h_w_mm', '.2f')} mm "
-            f"(h_W = {num('h_w_theory_mm', '.2f')}), {summary['realtime_factor']:.1f}x realtime"
+            f"(h_W = {num('h_w_theory_mm', '.2f')}), {num('realtime_factor', '.1f')}x realtime"
         )
 
     def derived_columns(self, r_over_h: float, row: dict[str, Any]) -> dict[str, Any]:
@@ -407,9 +410,7 @@ class Interference(Experiment):
             "rh_peaks_pct": 100 * peaks_mm / theory_mm if theory_mm and peaks_mm else None,
         }
 
-    def comparison_figures(
-        self, runs: list[tuple[Path, dict[str, Any]]], folder: Path
-    ) -> list[str]:
+    def comparison_figures(self, runs: list[tuple[Path, RunSummary]], folder: Path) -> list[str]:
         return _clearance().comparison_figures(runs, folder)
 
 

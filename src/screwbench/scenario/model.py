@@ -24,6 +24,7 @@ from screwbench.cell.error_control import ErrorControlConfig
 from screwbench.cell.fixtures import FIXTURES
 from screwbench.control import ControllerConfig, effective_r_over_h, validate_controller
 from screwbench.errors import ConfigError
+from screwbench.json_types import JsonValue
 from screwbench.robots import ROBOTS
 from screwbench.scenario import draws
 from screwbench.scenario.conversion import shown, to_tree
@@ -44,7 +45,7 @@ class ExperimentSection(ABC):  # noqa: B024 (a base type with defaults, nothing 
         needs of the rest of the scenario)."""
         check_bounds(self, prefix)
 
-    def cell_presets(self) -> dict[str, Any]:
+    def cell_presets(self) -> dict[str, JsonValue]:
         """The `cell` keys this experiment sets (file keys, file units): they are the resolved
         scenario's `cell` values, and a scenario that sets one itself is refused
         (`cell_with_presets`)."""

@@ -6,7 +6,7 @@ from __future__ import annotations
 import itertools
 import json
 import math
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -14,11 +14,14 @@ import yaml
 
 from screwbench.control import REFERENCE, Screw, strategy_for
 from screwbench.errors import ConfigError
+from screwbench.json_types import JsonValue
 from screwbench.outputs.folders import check_folder
 from screwbench.scenario import load_yaml
+from screwbench.sim.summary import RunSummary
 from screwbench.studies.compare import Comparison, RunRecord, write_comparison
 from screwbench.studies.jobs.job import Job
 from screwbench.studies.jobs.runner import SWEEP_OUTPUTS, run_jobs, validate_jobs
+from screwbench.studies.jobs.store import row_text
 from screwbench.studies.size import check_size
 
 R_OVER_H = "controller.r_over_h"
@@ -126,7 +129,7 @@ def grid_size(grid: dict[str, list[Any]]) -> int:
     return math.prod(len(v) for v in grid.values())
 
 
-def run_name(point: dict[str, Any], rep: int) -> str:
+def run_name(point: Mapping[str, JsonValue], rep: int) -> str:
     """The run name of a grid point and repeat: "r_over_h=1_insertion_speed_mm_s=2_rep0"."""
     name = "_".join(f"{k.split('.')[-1]}={_slug(v)}" for k, v in point.items())
     return f"{name}_rep{rep}"
@@ -148,7 +151,7 @@ def _values(axis: Any) -> list[Any]:
 
 def run_grid(
     scenario_path: Path,
-    grid: dict[str, list[Any]],
+    grid: Mapping[str, JsonValue],
     out_dir: Path,
     *,
     repeats: int = 1,
@@ -169,17 +172,17 @@ def run_grid(
     runs need `yes`. String paths are fine.
     """
     scenario_path, out_dir = Path(scenario_path), Path(out_dir)
-    grid = {k: _values(v) for k, v in grid.items()}
-    check_size(grid_size(grid) * repeats, yes)
+    axes = {k: _values(v) for k, v in grid.items()}
+    check_size(grid_size(axes) * repeats, yes)
     check_folder(out_dir, "sweep")
     # the grid's own axes as columns of results.* and, where they vary beyond r/h and speed, as
     # groups of the comparison (the comparison's rows are per strategy, r/h and speed; a seed
     # axis's runs are repeats of one point, pooled with the --repeats)
     pooled = {R_OVER_H, STRATEGY, SEED, "controller.insertion_speed_mm_s"}
-    columns = [k for k in grid if k != R_OVER_H]
+    columns = [k for k in axes if k != R_OVER_H]
     jobs = [
         Job(name, tuple(ov), {k: _value_of(ov, k) for k in columns})
-        for name, ov in grid_overrides(grid, repeats)
+        for name, ov in grid_overrides(axes, repeats)
     ]
     fingerprints = validate_jobs(scenario_path, jobs, monitor)  # every point, before any runs
     rows = run_jobs(
@@ -190,16 +193,21 @@ def run_grid(
         scheduler=scheduler,
         dask_local=dask_local,
         writers=writers,
-        progress=None if progress is None else lambda r: progress(r["name"], r["status"]),
+        progress=None
+        if progress is None
+        else lambda r: progress(row_text(r, "name"), row_text(r, "status")),
         monitor=monitor,
         fingerprints=fingerprints,
     )
     records = [
-        RunRecord(out_dir / "runs" / r["name"], json.loads(r["summary"]))
+        RunRecord(
+            out_dir / "runs" / row_text(r, "name"),
+            RunSummary.from_json_dict(json.loads(row_text(r, "summary"))),
+        )
         for r in rows
         if r["status"] != "failed"
     ]
-    varied = [k for k in grid if k not in pooled and len(grid[k]) > 1]
+    varied = [k for k in axes if k not in pooled and len(axes[k]) > 1]
     return write_comparison(records, out_dir, varied)
 
 

@@ -13,8 +13,9 @@ from typing import Any
 from screwbench.errors import ConfigError
 from screwbench.studies.jobs.job import Job
 from screwbench.studies.jobs.monitor import Monitor
+from screwbench.studies.jobs.store import Row
 
-Record = Callable[[dict[str, Any]], None]
+Record = Callable[[Row], None]
 
 
 class Backend(ABC):

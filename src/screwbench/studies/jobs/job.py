@@ -7,12 +7,14 @@ import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
 
 from screwbench.errors import ScrewConstraintWarning
 from screwbench.experiments import run_scenario
+from screwbench.json_types import JsonValue
 from screwbench.outputs.run_folder import write_run, writers_without
 from screwbench.scenario import load_scenario
+from screwbench.sim.summary import InsertionSummary
+from screwbench.studies.jobs.store import Row
 
 # Summary fields that measure the machine, not the physics (left out of "identical" checks).
 TIMING_FIELDS = ("wall_time_s", "realtime_factor", "mj_step_time_s")
@@ -41,13 +43,13 @@ class Job:
 
     name: str
     overrides: tuple[str, ...]
-    params: dict[str, Any] = field(default_factory=dict)
+    params: dict[str, JsonValue] = field(default_factory=dict)
     scenario: str | None = None
 
 
 def execute(
     scenario_path: str, job: Job, runs_dir: str | None, writers: Sequence[str] | None = None
-) -> dict[str, Any]:
+) -> Row:
     """Run one job (in a worker) and return its row; never raises for a failing simulation.
 
     Args:
@@ -57,7 +59,7 @@ def execute(
         writers: the outputs of its run folder (`outputs.run_folder.WRITERS`; default all but
             the rerun recording).
     """
-    row: dict[str, Any] = {"name": job.name, **job.params}
+    row: Row = {"name": job.name, **job.params}
     try:
         with warnings.catch_warnings():  # the sweep's caller has shown them when validating
             warnings.simplefilter("ignore", ScrewConstraintWarning)
@@ -70,17 +72,20 @@ def execute(
         row.update(status="failed", reason=f"{type(exc).__name__}: {exc}")
         return row
     s = result.summary
-    row.update({k: s.get(k) for k in ROW_FIELDS})
-    row["warnings"] = "; ".join(s.get("warnings", []))
-    row.update({f"{k}_version": v for k, v in s.get("versions", {}).items()})
+    tree = s.to_json_dict()
+    row.update({k: tree.get(k) for k in ROW_FIELDS})
+    row["warnings"] = "; ".join(s.warnings)
+    versions = {} if s.checks is None else s.checks.versions
+    row.update({f"{k}_version": v for k, v in versions.items()})
     row["strategy"] = scenario.controller.strategy
     row["r_over_h"] = scenario.effective_r_over_h
-    point = s.get("jamming_point") or {}
-    for key in ("fx_over_fz", "my_over_rfz", "depth_from_mouth_mm"):
-        row[f"jam_{key}"] = point.get(key)
-    row["summary"] = json.dumps({k: v for k, v in s.items() if k not in TIMING_FIELDS})
+    point = s.jamming_point if isinstance(s, InsertionSummary) else None
+    row["jam_fx_over_fz"] = None if point is None else point.fx_over_fz
+    row["jam_my_over_rfz"] = None if point is None else point.my_over_rfz
+    row["jam_depth_from_mouth_mm"] = None if point is None else point.depth_from_mouth_mm
+    row["summary"] = json.dumps({k: v for k, v in tree.items() if k not in TIMING_FIELDS})
     return row
 
 
-def failed_row(job: Job, reason: str) -> dict[str, Any]:
+def failed_row(job: Job, reason: str) -> Row:
     return {"name": job.name, **job.params, "status": "failed", "reason": reason}

@@ -1,5 +1,6 @@
 """Finished rows on disk: rows/<name>.json under a sweep folder (`RowStore`, the resumable
-record), and results.csv / results.parquet assembled from them (`write_results`)."""
+record), results.csv / results.parquet assembled from them (`write_results`), and the row
+itself (`Row`, JSON values) with its typed readers (`row_text`, `row_number`)."""
 
 from __future__ import annotations
 
@@ -7,9 +8,39 @@ import json
 import os
 from collections.abc import Iterable
 from pathlib import Path
-from typing import Any
 
+from screwbench.json_types import JsonValue
 from screwbench.outputs.folders import write_file
+
+# A row of a sweep's results (rows/<name>.json, results.csv): its columns by name, JSON
+# values (the run's summary.json as a string in "summary").
+Row = dict[str, JsonValue]
+
+
+def row_text(row: Row, key: str) -> str:
+    """A text column of a row ("name", "status"); "" where it has none."""
+    value = row.get(key)
+    return "" if value is None else str(value)
+
+
+def row_number(row: Row, key: str) -> float | None:
+    """A numeric column of a row; None where it has none (or not a number)."""
+    value = row.get(key)
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        return None
+    return float(value)
+
+
+def row_strings(row: Row, key: str) -> list[str]:
+    """A column of a row that holds a list of texts (the writers); [] where it has none."""
+    value = row.get(key)
+    return [str(v) for v in value] if isinstance(value, list) else []
+
+
+def row_prints(row: Row) -> dict[str, str] | None:
+    """The fingerprint a row was run with (None: an older row without one)."""
+    value = row.get("fingerprint")
+    return {k: str(v) for k, v in value.items()} if isinstance(value, dict) else None
 
 
 class RowStore:
@@ -20,17 +51,17 @@ class RowStore:
         self.dir.mkdir(parents=True, exist_ok=True)
 
     @staticmethod
-    def stored(out_dir: Path) -> dict[str, dict[str, Any]]:
+    def stored(out_dir: Path) -> dict[str, Row]:
         """The rows under `out_dir` (none if it has no rows/), without creating anything."""
         folder = Path(out_dir).expanduser() / "rows"
         return RowStore._read(folder) if folder.is_dir() else {}
 
-    def load(self) -> dict[str, dict[str, Any]]:
+    def load(self) -> dict[str, Row]:
         """Every stored row by name (unreadable rows are left out: they are run again)."""
         return self._read(self.dir)
 
     @staticmethod
-    def _read(folder: Path) -> dict[str, dict[str, Any]]:
+    def _read(folder: Path) -> dict[str, Row]:
         rows = {}
         for p in folder.glob("*.json"):
             try:
@@ -39,14 +70,14 @@ class RowStore:
                 continue
         return rows
 
-    def put(self, row: dict[str, Any]) -> None:
+    def put(self, row: Row) -> None:
         write_file(self.dir / f"{row['name']}.json", json.dumps(row))
 
-    def rows(self, names: Iterable[str]) -> list[dict[str, Any]]:
+    def rows(self, names: Iterable[str]) -> list[Row]:
         return [json.loads((self.dir / f"{n}.json").read_text()) for n in names]
 
 
-def write_results(rows: list[dict[str, Any]], out_dir: Path) -> None:
+def write_results(rows: list[Row], out_dir: Path) -> None:
     """results.csv and results.parquet: one row per run (the summary JSON as a string column)."""
     import csv
 
