@@ -45,9 +45,9 @@ SMOKE = ["run.depth_mm=2", "run.window_mm=[0,2]"]  # the runs of --smoke
 
 
 def _one(overrides: list[str]) -> dict:
-    s = run_scenario(load_scenario(SCENARIO, overrides)).summary
+    tree = run_scenario(load_scenario(SCENARIO, overrides)).summary.to_json_dict()
     keys = ("status", "valid", "max_penetration_mm", "mean_fz_window_n", "wall_time_s", "mj_steps")
-    return {k: getattr(s, k) for k in (*keys, "refined_periods", "unresolved_periods")}
+    return {k: tree.get(k) for k in (*keys, "refined_periods", "unresolved_periods")}
 
 
 def _mean(values: list[float]) -> float | None:

@@ -131,7 +131,8 @@ def _assert_same(got: dict[str, RunResult], alone: dict[str, RunResult]) -> None
     for name, result in alone.items():
         assert got[name].status == result.status
         assert np.array_equal(got[name].table, result.table), name
-        assert [got[name].summary[k] for k in KEYS] == [result.summary[k] for k in KEYS], name
+        got_tree, alone_tree = got[name].summary.to_json_dict(), result.summary.to_json_dict()
+        assert [got_tree[k] for k in KEYS] == [alone_tree[k] for k in KEYS], name
 
 
 def test_the_runs_exercise_what_a_run_switches(alone):
@@ -139,8 +140,9 @@ def test_the_runs_exercise_what_a_run_switches(alone):
     the pairs, so that a run sharing the cell's model would see the other's switches.)"""
     linear, screw = alone["linear"], alone["screw"]
     assert not np.array_equal(linear.table[:50], screw.table[:50])
-    assert linear.summary["refined_periods"] + screw.summary["refined_periods"] > 0
-    assert all(r.summary["mj_steps"] > 0 for r in alone.values())
+    refined = [r.summary.to_json_dict()["refined_periods"] for r in (linear, screw)]
+    assert sum(int(n) for n in refined if isinstance(n, int)) > 0
+    assert all(int(r.summary.to_json_dict()["mj_steps"] or 0) > 0 for r in alone.values())
 
 
 def test_two_runs_of_one_cell_stepped_in_turn_each_give_their_own_result(alone, monkeypatch):

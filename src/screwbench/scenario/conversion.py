@@ -43,7 +43,7 @@ def shown(value: Any) -> str:
 
 
 @functools.cache
-def _hints(cls: type) -> dict[str, Any]:
+def _hints(cls: type) -> dict[str, object]:
     """The resolved annotations of a dataclass's fields (resolving them is slow: a 450-run sweep
     validates 450 scenarios before it starts)."""
     return typing.get_type_hints(cls)

@@ -24,7 +24,7 @@ from screwbench.cell.error_control import ErrorControlConfig
 from screwbench.cell.fixtures import FIXTURES
 from screwbench.control import ControllerConfig, effective_r_over_h, validate_controller
 from screwbench.errors import ConfigError
-from screwbench.json_types import JsonValue
+from screwbench.json_types import JsonObject, JsonValue
 from screwbench.robots import ROBOTS
 from screwbench.scenario import draws
 from screwbench.scenario.conversion import shown, to_tree
@@ -216,7 +216,7 @@ class Scenario:
         )
         return cell if self.section is None else self.section.apply_to_cell(cell, self)
 
-    def hole_pose_error_record(self) -> dict[str, Any]:
+    def hole_pose_error_record(self) -> JsonObject:
         """`hole_pose_error` in the scenario's units, for summary.json (what this run drew)."""
         return draws.pose_error_record(self.misalignment, self.run.seed)
 
