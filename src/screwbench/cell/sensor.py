@@ -221,9 +221,10 @@ class WrenchReader:
     def read_floats(
         self, raw_site: np.ndarray, R_world_site: np.ndarray, time_s: float = 0.0
     ) -> list[float]:
-        """`read_raw` as a list of 6 floats: the per-channel steps on plain floats, operation
-        for operation what the array pipeline computed (the same bits; it runs every control
-        period), the two fixed linear maps as before on arrays."""
+        """`read_raw` as a list of 6 floats: the reader's one implementation of its pipeline
+        (`read` and `read_raw` wrap it). It runs every control period, so the per-channel steps
+        are on plain floats (a numpy call on a 6-vector costs more than its arithmetic) and the
+        two fixed linear maps on arrays; tests/test_float_paths.py checks it against numpy."""
         raw = raw_site.tolist()
         if self.has_bias:
             b, d = self._bias, self._drift

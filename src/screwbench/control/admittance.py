@@ -74,7 +74,7 @@ class InsertionController:
         self.previous_error: list[float] | None = None
         self.per_period = gains.per_period
         self.has_damping = bool(np.any(gains.damping))
-        # Plain floats of the gains for `step_floats` (it runs every control period).
+        # Plain floats of the gains for `step_floats`.
         self._per_period = self.per_period.tolist()
         self._reference = gains.reference_wrench.tolist()
         self._damping = gains.damping.tolist()
@@ -90,8 +90,10 @@ class InsertionController:
         return np.array(self.step_floats(np.asarray(wrench_tool, dtype=float).tolist(), dz_m))
 
     def step_floats(self, wrench_tool: list[float], dz_m: float) -> list[float]:
-        """`step` on plain floats (a list of 6 in, a list of 6 out): the same operations, in
-        the same order, as on arrays (it runs every control period)."""
+        """`step` on plain floats (a list of 6 in, a list of 6 out): the controller's one
+        implementation of Eq. 41 (`step` wraps it for arrays). It runs every control period,
+        where a numpy call on a 6-vector costs more than its arithmetic;
+        tests/test_float_paths.py checks it against numpy."""
         ref, k = self._reference, self._per_period
         error = [wrench_tool[i] - ref[i] for i in range(6)]
         delta = [k[i] * error[i] for i in range(6)]  # K_e (F - F_ref) T / T_s

@@ -19,22 +19,18 @@ class JointLimits:
     def __init__(self, lower_rad: np.ndarray, upper_rad: np.ndarray, speed_rad_s, period_s):
         self.mid = 0.5 * (upper_rad + lower_rad)
         self.half_range = 0.5 * (upper_rad - lower_rad)
-        self.inv_max_dq = 1.0 / (np.asarray(speed_rad_s) * period_s)
+        # Plain floats: `scale_floats` and `inside` run every control period.
         self._mid, self._half_range = self.mid.tolist(), self.half_range.tolist()
-        self._inv_max_dq = self.inv_max_dq.tolist()
-
-    def scale_to_speed(self, dq: np.ndarray) -> np.ndarray:
-        """`dq` slowed down as a whole so that no joint exceeds its speed limit."""
-        over = (np.abs(dq) * self.inv_max_dq).max()
-        return dq / over if over > 1.0 else dq
+        self._inv_max_dq = (1.0 / (np.asarray(speed_rad_s) * period_s)).tolist()
 
     def scale_floats(self, dq: list[float]) -> list[float]:
-        """`scale_to_speed` on plain floats (the same operations; a NaN in `dq` leaves it
-        unscaled, as the array's max does)."""
+        """`dq` slowed down as a whole so that no joint exceeds its speed limit: divided by
+        max_i |dq_i| / (speed_i T) when that is above 1 (plain floats, as numpy's max: a NaN
+        in `dq` leaves it unscaled)."""
         inv = self._inv_max_dq
         ratios = [abs(dq[i]) * inv[i] for i in range(len(dq))]
         over = max(ratios)
-        if over > 1.0 and sum(ratios) == sum(ratios):  # (a NaN: no scaling, like numpy's max)
+        if over > 1.0 and sum(ratios) == sum(ratios):  # (a NaN: no scaling)
             return [d / over for d in dq]
         return dq
 
