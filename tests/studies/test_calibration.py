@@ -232,21 +232,80 @@ SHORT = [
 ]
 
 
-def test_a_hidden_friction_is_recovered_and_the_anisotropy_flagged_from_a_linear_log(tmp_path):
-    """A linear log written at mu 0.2 with the sensor's noise, zero and drift; the fit of mu and
-    the anisotropy, started at the scenario's 0.15 and 0.96, finds mu within 2 % with an
-    interval covering it, and flags the anisotropy: a linear insertion's wrench does not move
-    with it. The written calibrated.yaml loads, draws mu per seed and leaves the flagged key out
-    of its draw."""
-    log = _log(tmp_path, [*SHORT, "cell.friction=0.2", "controller.strategy=linear"], seed=5)
-    hole = [s for s in SHORT if s.startswith("misalignment.hole")]
+@pytest.fixture(scope="module")
+def linear_log(tmp_path_factory) -> Path:
+    """A linear log written at mu 0.2 with the sensor's noise, zero and drift."""
+    hidden = [*SHORT, "cell.friction=0.2", "controller.strategy=linear"]
+    return synthesize_log(TABLE5, tmp_path_factory.mktemp("logs") / "log5.csv", hidden, seed=5)
+
+
+HOLE = [s for s in SHORT if s.startswith("misalignment.hole")]
+
+
+def test_a_hidden_friction_is_recovered_from_a_linear_log(linear_log, tmp_path):
+    """The fit of mu, started at the scenario's 0.15, finds the log's 0.2 within 2 % with an
+    interval covering it (23 runs). The written calibrated.yaml loads and draws mu per seed;
+    with `draw: false` it is the fitted value."""
+    cal = calibrate(
+        TABLE5, [linear_log], fit=["cell.friction"], out=tmp_path / "cal", workers=2, fixed=HOLE
+    )
+    lo, hi = cal.interval(0)
+    assert abs(cal.values[0] - 0.2) < 0.004 and lo <= 0.2 <= hi, (cal.values, lo, hi)
+    assert cal.determined == [True]
+    files = write_calibration(cal, tmp_path / "cal")
+    assert [k["determined"] for k in json.loads(files[1].read_text())["keys"]] == [True]
+    section = yaml.safe_load(files[0].read_text())["calibrated"]
+    assert section["keys"] == ["cell.friction"] and section["bounds"] == [[0.02, 0.8]]
+    drawn = load_scenario(files[0], ["run.seed=1"])
+    assert drawn.cell.friction == pytest.approx(0.2, abs=0.02)
+    assert drawn.cell.friction != pytest.approx(cal.values[0], abs=1e-12)
+    point = load_scenario(files[0], ["calibrated.draw=false"])
+    assert point.cell.friction == pytest.approx(cal.values[0])
+    assert "NOT DETERMINED" not in files[0].read_text()
+    assert "calibration" in files[2].read_text()
+
+
+def test_a_key_the_log_does_not_move_is_flagged_and_kept_out_of_the_draw(linear_log, tmp_path):
+    """A linear insertion's wrench does not move with the friction's anisotropy: fitted beside
+    mu (one evaluation a stage, 14 runs), it is flagged as not determined in the result and in
+    calibration.json, and calibrated.yaml keeps its value and leaves it out of its draw."""
     cal = calibrate(
         TABLE5,
-        [log],
+        [linear_log],
         fit=["cell.friction", "cell.friction_anisotropy"],
         out=tmp_path / "cal",
         workers=2,
-        fixed=hole,
+        fixed=HOLE,
+        max_evaluations=1,
+    )
+    assert cal.determined == [True, False]
+    files = write_calibration(cal, tmp_path / "cal")
+    content = json.loads(files[1].read_text())
+    assert [k["determined"] for k in content["keys"]] == [True, False]
+    assert content["keys"][1]["note"] == "not determined by these logs"
+    section = yaml.safe_load(files[0].read_text())["calibrated"]
+    assert section["keys"] == ["cell.friction"] and section["bounds"] == [[0.02, 0.8]]
+    drawn = load_scenario(files[0], ["run.seed=1"])
+    assert drawn.cell.friction != pytest.approx(cal.values[0], abs=1e-12)
+    assert drawn.cell.friction_anisotropy == pytest.approx(cal.values[1])  # kept, not drawn
+    assert "NOT DETERMINED" in files[0].read_text()
+
+
+@pytest.mark.slow
+def test_a_hidden_friction_is_recovered_and_the_anisotropy_flagged_from_a_linear_log(
+    linear_log, tmp_path
+):
+    """The two tests above in one fit (45 runs): mu and the anisotropy, started at the
+    scenario's 0.15 and 0.96, fitted to convergence together; mu is found within 2 % with an
+    interval covering it, and the anisotropy is flagged. The written calibrated.yaml loads,
+    draws mu per seed and leaves the flagged key out of its draw."""
+    cal = calibrate(
+        TABLE5,
+        [linear_log],
+        fit=["cell.friction", "cell.friction_anisotropy"],
+        out=tmp_path / "cal",
+        workers=2,
+        fixed=HOLE,
     )
     lo, hi = cal.interval(0)
     assert abs(cal.values[0] - 0.2) < 0.004 and lo <= 0.2 <= hi, (cal.values, lo, hi)
