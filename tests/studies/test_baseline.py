@@ -87,11 +87,8 @@ def test_a_file_the_user_has_is_never_overwritten(baseline, tmp_path, text):
     assert mine.read_text() == text
 
 
-def test_a_file_screwbench_wrote_is_replaced(baseline, tmp_path):
-    junit = tmp_path / "check.xml"
-    for _ in range(2):  # the second check replaces the first one's report
-        result = run_cli("check", str(baseline), "--junit-xml", str(junit), cwd=tmp_path)
-        assert result.returncode == 0, result.stderr
+def test_a_file_screwbench_wrote_is_replaced(tmp_path):
+    # (a check's JUnit report, written twice: test_check.py's unchanged check)
     mjcf = tmp_path / "cell.xml"
     for _ in range(2):
         result = run_cli("cell", "--check", "--export-xml", str(mjcf), cwd=tmp_path)

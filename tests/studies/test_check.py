@@ -18,16 +18,22 @@ TABLE5 = str(SCENARIOS / "table5.yaml")
 
 
 def test_an_unchanged_check_passes_and_writes_junit(baseline, tmp_path):
-    result = run_cli(
-        "check", str(baseline), "--junit-xml", "check.xml", "--workers", "2", cwd=tmp_path
-    )
-    assert result.returncode == 0, result.stderr
+    """A check of the unchanged physics passes; run again, it replaces the JUnit report it
+    wrote (a file screwbench did not write is refused: test_baseline.py)."""
+    for _ in range(2):
+        result = run_cli(
+            "check", str(baseline), "--junit-xml", "check.xml", "--workers", "2", cwd=tmp_path
+        )
+        assert result.returncode == 0, result.stderr
     assert "+0.00" in result.stdout and "check passed" in result.stdout
     suite = ET.parse(tmp_path / "check.xml").getroot().find("testsuite")
     assert suite.get("tests") == "1" and suite.get("failures") == "0"
     assert [c.get("name") for c in suite.iter("testcase")] == ["screw r/h 1"]
 
 
+# Slow: its runs take twice an elliptic cone's. A changed physics failing the check by its point
+# stays in the default run: the broken alternation's R'_Fz and the friction's F_z (CLI, JUnit).
+@pytest.mark.slow
 def test_a_pyramidal_cone_fails_the_check_naming_the_point(baseline, tmp_path):
     result = run_cli(
         "check",
@@ -77,6 +83,7 @@ def test_a_ten_percent_friction_change_fails_on_the_forces_though_the_ratio_hold
     )  # fmt: skip
     assert result.returncode == 1, result.stderr
     (failed,) = [line for line in result.stderr.splitlines() if "check failed" in line]
+    assert "screw r/h 1: " in failed  # the point
     assert "linear F_z moved +" in failed and "screw F_z moved +" in failed
     assert "R'_Fz moved" not in failed  # the ratio stays within 0.5 pp of each seed's
     moved = float(failed.split("linear F_z moved +")[1].split(" %")[0])
@@ -84,7 +91,9 @@ def test_a_ten_percent_friction_change_fails_on_the_forces_though_the_ratio_hold
     assert "each seed's F_z within 1 % of its baseline value" in result.stdout
     text = (tmp_path / "check.xml").read_text()
     assert "None" not in text and "nan" not in text.lower()
-    failure = next(ET.parse(tmp_path / "check.xml").getroot().iter("failure"))
+    suite = ET.parse(tmp_path / "check.xml").getroot().find("testsuite")
+    assert suite.get("tests") == "1" and suite.get("failures") == "1"
+    failure = next(suite.iter("failure"))
     assert "linear F_z" in failure.get("message") and " -> " in failure.text
 
 

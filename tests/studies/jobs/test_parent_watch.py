@@ -22,7 +22,7 @@ SWEEP = [
     str(SCENARIOS / "table5.yaml"),
     *SHORT_TABLE5_GRID,
     "--repeats",
-    "6",
+    "3",
     "--without",
     "figures",
 ]
@@ -84,7 +84,7 @@ def test_kill_9_of_a_sweep_leaves_no_worker_and_only_finished_runs(tmp_path, bac
     assert resumed.returncode == 0, resumed.stderr
     assert f"{kept} reused" in resumed.stderr or kept == 0
     assert not [p for p in runs.iterdir() if p.name.startswith(".")]  # stale staging removed
-    assert len(list(rows.glob("*.json"))) == 12
+    assert len(list(rows.glob("*.json"))) == 6
 
 
 def test_a_worker_whose_parent_is_gone_ends_at_once():

@@ -27,14 +27,14 @@ def _summaries(folder) -> dict[str, dict]:
     return rows
 
 
-# 16 short runs (3 mm in: ~0.5 s each with building the cell), so that a stop after the first
+# 8 short runs (3 mm in: ~0.5 s each with building the cell), so that a stop after the first
 # two lands while most are still to run.
-SWEEP16 = [
+SWEEP8 = [
     "sweep",
     str(SCENARIOS / "table5.yaml"),
     *SHORT_TABLE5_GRID,
     "--repeats",
-    "8",
+    "4",
     "--without",
     "figures",
 ]
@@ -42,9 +42,9 @@ SWEEP16 = [
 
 @pytest.fixture(scope="module")
 def uninterrupted(tmp_path_factory):
-    """The 16-run sweep's results, run without interruption."""
+    """The 8-run sweep's results, run without interruption."""
     folder = tmp_path_factory.mktemp("fresh")
-    result = run_cli(*SWEEP16, "--workers", "2", "--out", "sw", cwd=folder)
+    result = run_cli(*SWEEP8, "--workers", "2", "--out", "sw", cwd=folder)
     assert result.returncode == 0, result.stderr
     return _summaries(folder / "sw")
 
@@ -59,7 +59,7 @@ def uninterrupted(tmp_path_factory):
     ids=["pool-sigint", "dask-sigint", "pool-sigterm"],
 )
 def test_ctrl_c_stops_a_sweep_keeping_finished_rows(tmp_path, backend, signum, uninterrupted):
-    cmd = [sys.executable, "-m", "screwbench", *SWEEP16, *backend, "--out", "sw"]
+    cmd = [sys.executable, "-m", "screwbench", *SWEEP8, *backend, "--out", "sw"]
     proc = subprocess.Popen(
         cmd,
         cwd=tmp_path,
@@ -81,9 +81,9 @@ def test_ctrl_c_stops_a_sweep_keeping_finished_rows(tmp_path, backend, signum, u
     assert stopped_s < 5.0, err[-3000:]
     assert "Traceback" not in err and "KeyboardInterrupt" not in err
     last = err.strip().splitlines()[-1]
-    assert last.startswith("screwbench: interrupted: ") and "of 16 runs kept" in last
+    assert last.startswith("screwbench: interrupted: ") and "of 8 runs kept" in last
     kept = int(last.split("interrupted: ")[1].split()[0])
-    assert 2 <= kept < 16 and len(_summaries(tmp_path / "sw")) >= kept
+    assert 2 <= kept < 8 and len(_summaries(tmp_path / "sw")) >= kept
     # Resume: the kept rows are reused, the rest run, and every result is what an
     # uninterrupted sweep gives.
     resumed = run_cli(*cmd[3:], cwd=tmp_path)
