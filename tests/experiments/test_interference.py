@@ -144,6 +144,7 @@ def straight_runs():
 
 
 # r/h 4 slides at 8.2 mm/s: with 0.3 kg patches they chattered off the peg (f_a 19 % of Eq. 35)
+@pytest.mark.xdist_group("straight_runs")  # one worker: the three runs once
 @pytest.mark.parametrize("k", [0.0, 1.0, 4.0])
 @pytest.mark.parametrize("depth_mm", [6.0, 10.0, 14.0])
 def test_straight_peg_follows_eq_35_36(straight_runs, k, depth_mm):
@@ -160,6 +161,7 @@ def test_straight_peg_follows_eq_35_36(straight_runs, k, depth_mm):
         assert mt < 0.02 * fa_th * 0.015  # linear: no friction moment
 
 
+@pytest.mark.xdist_group("straight_runs")  # one worker: the three runs once
 def test_straight_peg_wrench_pitch(straight_runs):
     s = straight_runs[1.0].summary
     assert s["h_w_mm"] / s["h_w_theory_mm"] >= 0.95  # Table 4's R_h, paper 82-96 %

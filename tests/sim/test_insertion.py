@@ -33,6 +33,7 @@ def _ratio(linear: dict, overrides: list[str]) -> float:
     return screw["mean_fz_window_n"] / linear["mean_fz_window_n"]
 
 
+@pytest.mark.xdist_group("linear_summary")  # one worker: the linear run once
 def test_friction_ratio_regression(linear_summary):
     """CI regression: R'_Fz of the Table 5 setup at r/h = 1 within 3 pp of Eq. 9."""
     assert -20.0 <= linear_summary["mean_fz_window_n"] <= -5.0
@@ -55,6 +56,7 @@ def test_regression_catches_a_pyramidal_cone():
     )
 
 
+@pytest.mark.xdist_group("linear_summary")  # one worker: the linear run once
 def test_regression_catches_broken_alternation(linear_summary, monkeypatch):
     # A reciprocation that flips every control period instead of every motion step.
     original = ScrewTerm.rotation
@@ -90,6 +92,7 @@ def test_a_tilted_hole_jams_linear_insertion():
     assert "depth" in result.reason or "mm" in result.reason
 
 
+@pytest.mark.xdist_group("linear_summary")  # one worker: the linear run once
 def test_summary_has_the_contract_keys(linear_summary):
     for key in (
         "status",

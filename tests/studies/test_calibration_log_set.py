@@ -253,6 +253,7 @@ def fitted(log, tmp_path_factory):
     return cal, lines
 
 
+@pytest.mark.xdist_group("fitted")  # one worker: the fit once
 def test_the_progress_starts_with_a_bound_on_the_runs_and_their_time(fitted):
     """Before the first run the progress says at most how many runs the fit takes and about
     how long; the fit stays within it, and each batch's line counts against it."""
@@ -266,6 +267,7 @@ def test_the_progress_starts_with_a_bound_on_the_runs_and_their_time(fitted):
     assert f"({cal.evaluations} of at most {bound}" in batches[-1]
 
 
+@pytest.mark.xdist_group("fitted")  # one worker: the fit once
 def test_every_axis_of_the_figures_says_its_quantity_and_unit(fitted):
     from screwbench.studies.calibration.outputs import figure
 
