@@ -251,7 +251,10 @@ class WrenchReader:
         self._filtered = f
         self.filtered[:] = f
         # wrench_env = A (filtered - rest), rest = C (R_world_site^T m g): both maps are fixed.
-        return (self.A @ self.filtered - self.AC @ (R_world_site.T @ self.weight_world)).tolist()
+        wrench: list[float] = (
+            self.A @ self.filtered - self.AC @ (R_world_site.T @ self.weight_world)
+        ).tolist()
+        return wrench
 
     def _next_noise(self) -> list[float]:
         """The next sample's standard normal draw of each channel: the draws of

@@ -16,7 +16,13 @@ import numpy as np
 class JointLimits:
     """Joint set-point limits and speed limits of an arm, per control period."""
 
-    def __init__(self, lower_rad: np.ndarray, upper_rad: np.ndarray, speed_rad_s, period_s):
+    def __init__(
+        self,
+        lower_rad: np.ndarray,
+        upper_rad: np.ndarray,
+        speed_rad_s: np.ndarray | list[float],
+        period_s: float,
+    ) -> None:
         self.mid = 0.5 * (upper_rad + lower_rad)
         self.half_range = 0.5 * (upper_rad - lower_rad)
         # Plain floats: `scale_floats` and `inside` run every control period.
