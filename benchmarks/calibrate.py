@@ -29,11 +29,11 @@ from typing import Any, cast
 import numpy as np
 from scipy import stats
 
+from screwbench.calibration import Calibration, calibrate, read_log, synthesize_log
+from screwbench.calibration.outputs import write_calibration
 from screwbench.experiments import run_scenario
 from screwbench.scenario import load_scenario
 from screwbench.sim.result import DEPTH, FZ
-from screwbench.studies.calibration import Calibration, calibrate, read_log, synthesize_log
-from screwbench.studies.calibration.outputs import write_calibration
 
 SCENARIO = Path(__file__).resolve().parents[1] / "scenarios" / "table5.yaml"
 SETS = (  # friction, tilt deg, azimuth deg, z force bias N: inside Table 5's drawn ranges

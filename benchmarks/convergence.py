@@ -24,6 +24,7 @@ import tempfile
 import time
 from pathlib import Path
 
+from screwbench.jobs import run_jobs
 from screwbench.provenance import versions
 from screwbench.studies.convergence import (
     DEFAULT,
@@ -34,7 +35,6 @@ from screwbench.studies.convergence import (
     measure,
     verdicts,
 )
-from screwbench.studies.jobs import run_jobs
 
 SCENARIO = Path(__file__).resolve().parents[1] / "scenarios" / "table5.yaml"
 SMOKE = ("run.depth_mm=2", "run.window_mm=[0,2]")  # the runs of --smoke

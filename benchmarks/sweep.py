@@ -14,7 +14,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-from screwbench.studies.jobs import Job, run_jobs
+from screwbench.jobs import Job, run_jobs
 
 SCENARIO = Path(__file__).resolve().parents[1] / "scenarios" / "table5.yaml"
 

@@ -17,8 +17,8 @@ import time
 from collections.abc import Sequence
 from pathlib import Path
 
-from screwbench.studies.calibration import calibrate, synthesize_log
-from screwbench.studies.calibration.outputs import write_calibration
+from screwbench.calibration import calibrate, synthesize_log
+from screwbench.calibration.outputs import write_calibration
 
 SCENARIO = Path(__file__).resolve().parents[1] / "scenarios" / "table5.yaml"
 # Every run at 0.25 ms: at the scenario's 0.5 ms screw runs of this cell can leave the model's

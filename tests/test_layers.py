@@ -28,7 +28,9 @@ LAYERS = [
     ["screwbench.experiments"],
     ["screwbench.scenario"],  # its package and `loading`: above the experiments' registry
     ["screwbench.outputs"],
+    ["screwbench.jobs"],  # the run engine: jobs, store, plan, backends (pool, Dask), sizes
     ["screwbench.studies"],
+    ["screwbench.calibration", "screwbench.regression", "screwbench.report"],
     ["screwbench.api", "screwbench.cli", "screwbench.__main__", "screwbench"],
 ]  # fmt: skip
 

@@ -16,8 +16,8 @@ import pytest
 import screwbench as sb
 from conftest import SCENARIOS, SHORT, run_cli
 from screwbench.provenance import engine_change, fingerprint, versions, what_changed
+from screwbench.regression.baseline import _checksum
 from screwbench.scenario import load_scenario
-from screwbench.studies.baseline import _checksum
 
 TABLE5 = str(SCENARIOS / "table5.yaml")
 GRID = ["--param", "controller.r_over_h=0,1", *[a for o in SHORT for a in ("--param", o)]]

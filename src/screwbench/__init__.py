@@ -37,10 +37,10 @@ if TYPE_CHECKING:
         build_cell,
     )
     from screwbench.experiments import EXPERIMENTS
+    from screwbench.regression.baseline import record_baseline as baseline
+    from screwbench.regression.check import check_baseline as check
     from screwbench.scenario import Scenario, load_scenario
     from screwbench.sim.result import RunResult
-    from screwbench.studies.baseline import record_baseline as baseline
-    from screwbench.studies.check import check_baseline as check
 
 # Imported when first used: `import screwbench` (and the command line, before it can handle a
 # Ctrl-C) does not wait for MuJoCo, Pinocchio and the URDF stack.
@@ -56,8 +56,8 @@ _LAZY = {
     "Scenario": ("screwbench.scenario", "Scenario"),
     "load_scenario": ("screwbench.scenario", "load_scenario"),
     "RunResult": ("screwbench.sim.result", "RunResult"),
-    "check": ("screwbench.studies.check", "check_baseline"),
-    "baseline": ("screwbench.studies.baseline", "record_baseline"),
+    "check": ("screwbench.regression.check", "check_baseline"),
+    "baseline": ("screwbench.regression.baseline", "record_baseline"),
     "sweep": ("screwbench.api", "sweep"),
 }
 

@@ -102,7 +102,7 @@ def test_reader_flips_sign_and_moves_moments_to_the_point():
 
 
 def test_a_set_bias_moves_the_reading_by_its_raw_to_tool_columns():
-    """What `studies.calibration.start.bias_start` inverts: a raw-channel bias b (site frame)
+    """What `calibration.start.bias_start` inverts: a raw-channel bias b (site frame)
     moves the reader's tool-frame wrench by `raw_to_tool` b, here the closed form of the test
     above: a raw (0.3, 0, 0.7) N reads (-0.3, 0, -0.7) N and r x F about the point."""
     T = np.eye(4)

@@ -28,7 +28,7 @@ def test_every_flag_has_help_text(command):
 
 
 def test_the_tolerances_help_names_the_defaults(tmp_path):
-    from screwbench.studies.baseline import TOLERANCE_PCT, TOLERANCE_PP
+    from screwbench.regression.baseline import TOLERANCE_PCT, TOLERANCE_PP
 
     result = run_cli("baseline", "--help", cwd=tmp_path)
     text = " ".join(result.stdout.split())  # argparse wraps at the terminal width

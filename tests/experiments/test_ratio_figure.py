@@ -83,7 +83,7 @@ def test_the_overlay_starts_at_contact_not_at_a_chamfer_spike():
 
 
 def test_the_report_draws_it_over_table5_and_the_speed_study(tmp_path):
-    from screwbench.studies.report.figures import fig_ratio
+    from screwbench.report.figures import fig_ratio
 
     named = lambda runs: {f"run{i}": s for i, s in enumerate(runs)}  # noqa: E731
     results = {"table5": named(_runs(speed=1.0)), "speeds": named(_runs(speed=2.0))}

@@ -365,7 +365,7 @@ def test_set_takes_a_component_of_a_vector_key():
                                   "cell.friction"])  # fmt: skip
 def test_set_and_fit_read_a_key_alike(name):
     # One parser for both: what `--fit NAME` varies is what `--set NAME=value` sets.
-    from screwbench.studies.calibration.keys import overrides, parse_fit
+    from screwbench.calibration.keys import overrides, parse_fit
 
     table5 = SCENARIOS / "table5.yaml"
     tree = load_scenario(table5).to_dict()

@@ -4,8 +4,8 @@ every numerical device is within its limits of its most refined setting."""
 import pytest
 
 from conftest import SCENARIOS
+from screwbench.jobs import run_jobs
 from screwbench.studies.convergence import convergence_jobs, measure, verdicts
-from screwbench.studies.jobs import run_jobs
 
 pytestmark = pytest.mark.slow
 

@@ -10,9 +10,9 @@ import pytest
 from conftest import SCENARIOS
 from screwbench import run_scenario, theory
 from screwbench.cli import main
+from screwbench.jobs import Job, run_jobs
 from screwbench.scenario import load_scenario
 from screwbench.studies import random_sweep
-from screwbench.studies.jobs import Job, run_jobs
 from screwbench.studies.random_sweep import (
     load_sweep_file,
     random_jobs,

@@ -36,7 +36,7 @@ def _summaries(*trees):
 
 
 def test_one_repeat_has_no_band_and_says_so():
-    from screwbench.studies.report.tables import score_rows, score_summary_rows
+    from screwbench.report.tables import score_rows, score_summary_rows
     from screwbench.studies.scorecard import table4_score
 
     one = table4_score(_summaries(*_table4_summaries([80.0])))
@@ -137,7 +137,7 @@ def test_table4_scores_the_steady_stroke_ends_and_shows_the_peaks_beside():
 def test_the_report_scores_table4_steady_first_and_the_peaks_beside():
     """The report's scorecard (`report.tables.scores`): of Table 4's six entries, the scored
     three read the steady ends and come first; the three at the peaks follow, not scored."""
-    from screwbench.studies.report import tables
+    from screwbench.report import tables
 
     screw = _table4_summaries([80.0])[0]
     screw.update(h_w_peaks_mm=0.9, fa_n=20.0, mt_nm=0.25, fa_peak_n=30.0, mt_peak_nm=0.5)
@@ -153,7 +153,7 @@ def test_the_report_scores_table4_steady_first_and_the_peaks_beside():
 
 def _empty_results(taper):
     """A report's results with the taper family `taper` and every other family empty."""
-    from screwbench.studies.report.families import PAPER_TABLE2
+    from screwbench.report.families import PAPER_TABLE2
 
     return {"table1": {}, "table2": {s: {} for s in PAPER_TABLE2}, "taper": taper,
             "table5": {}}  # fmt: skip
@@ -162,7 +162,7 @@ def _empty_results(taper):
 def test_the_table4_figure_is_drawn_from_summaries(tmp_path):
     """report.html's Table 4 figure: R_h at the peaks and steady against the paper's and the
     wedge's estimate, the wind-up beside the stroke, from the taper family's summaries."""
-    from screwbench.studies.report.figures import fig_table4
+    from screwbench.report.figures import fig_table4
 
     summaries = []
     for k in (0.3, 1.0, 4.0):
@@ -179,7 +179,7 @@ def test_the_table4_figure_is_drawn_from_summaries(tmp_path):
 
 def test_a_table_with_several_scores_names_each_by_its_quantity():
     """report.html's per-row tables: Table 4's four scores are told apart by their quantity."""
-    from screwbench.studies.report.render import _score_name
+    from screwbench.report.render import _score_name
     from screwbench.studies.scorecard import TableScore
 
     scores = [TableScore(table="Table 1", quantity="k'/k", rows=[]),

@@ -1,4 +1,4 @@
-"""`screwbench calibrate`: fit scenario keys to measured F/T logs (`studies.calibration`)."""
+"""`screwbench calibrate`: fit scenario keys to measured F/T logs (`calibration`)."""
 
 from __future__ import annotations
 
@@ -31,8 +31,8 @@ def _positive(text: str) -> float:
 
 
 def calibrate(args: argparse.Namespace) -> int:
-    from screwbench.studies.calibration import calibrate as fit
-    from screwbench.studies.calibration.outputs import write_calibration
+    from screwbench.calibration import calibrate as fit
+    from screwbench.calibration.outputs import write_calibration
 
     def progress(line: str) -> None:
         print(f"  calibrate: {line}", file=sys.stderr, flush=True)

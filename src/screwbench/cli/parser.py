@@ -48,7 +48,7 @@ def scenario_file(text: str) -> str:
 
 
 def add_yes(parser: argparse.ArgumentParser) -> None:
-    """`--yes`: run a study above the size it runs without asking (`studies.size.MAX_RUNS`)."""
+    """`--yes`: run a study above the size it runs without asking (`jobs.size.MAX_RUNS`)."""
     parser.add_argument(
         "--yes", action="store_true", help="run a study of more than 20000 runs without asking"
     )

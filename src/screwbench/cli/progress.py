@@ -1,5 +1,5 @@
 """Progress on stderr: a tqdm bar on a terminal, otherwise a line every few seconds (for logs
-and pipes); `SweepMonitor` is a sweep's (`studies.jobs.Monitor`)."""
+and pipes); `SweepMonitor` is a sweep's (`jobs.Monitor`)."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ import math
 import sys
 import time
 
-from screwbench.studies.jobs.monitor import Monitor
+from screwbench.jobs.monitor import Monitor
 
 PROGRESS_EVERY_S = 5.0  # progress lines on stderr when it is not a terminal
 

@@ -16,8 +16,8 @@ WORKERS = "local processes (default: one per core; at most one per run)"  # as `
 
 def report(args: argparse.Namespace) -> int:
     from screwbench.errors import RunsFailedError
-    from screwbench.studies.report import build_report
-    from screwbench.studies.report.families import Plan
+    from screwbench.report import build_report
+    from screwbench.report.families import Plan
 
     out = Path(args.out) if args.out else Path("runs") / "report"
     done, throttle, tty = [0], Throttle(), sys.stderr.isatty()
@@ -50,7 +50,7 @@ def report(args: argparse.Namespace) -> int:
 
 
 def baseline(args: argparse.Namespace) -> int:
-    from screwbench.studies.baseline import record_baseline
+    from screwbench.regression.baseline import record_baseline
     from screwbench.studies.grid import parse_grid
 
     monitor = SweepMonitor("baseline")
@@ -82,7 +82,7 @@ def baseline(args: argparse.Namespace) -> int:
 
 
 def check(args: argparse.Namespace) -> int:
-    from screwbench.studies.check import check_baseline
+    from screwbench.regression.check import check_baseline
 
     monitor = SweepMonitor("check")
     result = check_baseline(
@@ -119,7 +119,7 @@ def check(args: argparse.Namespace) -> int:
 
 
 def _tolerance_flags(parser, pct_default: str, pp_default: str) -> None:
-    """`--tolerance-pct` and `--tolerance-pp` (studies.baseline, docs/ci_check.md)."""
+    """`--tolerance-pct` and `--tolerance-pp` (regression.baseline, docs/ci_check.md)."""
     parser.add_argument(
         "--tolerance-pct",
         type=float,

@@ -23,9 +23,9 @@ from typing import TypedDict
 import numpy as np
 
 from screwbench.experiments.base import insertion_summary
+from screwbench.jobs import Job
+from screwbench.jobs.store import Row, row_number, row_text
 from screwbench.sim.summary import RunSummary
-from screwbench.studies.jobs import Job
-from screwbench.studies.jobs.store import Row, row_number, row_text
 from screwbench.studies.sensitivity import CASES, ratio_of_means_pct
 
 LIMITS = {"ratio_pp": 0.3, "fz_pct": 2.0, "peak_pct": 15.0}

@@ -1,5 +1,5 @@
 """Grid sweeps: `--param key=v1,v2` axes -> named jobs (`grid_overrides`), and `sweep`, which
-runs them (`studies.jobs`) and writes the comparison (`studies.compare`)."""
+runs them (`jobs`) and writes the comparison (`studies.compare`)."""
 
 from __future__ import annotations
 
@@ -14,15 +14,15 @@ import yaml
 
 from screwbench.control import REFERENCE, Screw, strategy_for
 from screwbench.errors import ConfigError
+from screwbench.jobs.job import Job
+from screwbench.jobs.runner import SWEEP_OUTPUTS, run_jobs, validate_jobs
+from screwbench.jobs.size import check_size
+from screwbench.jobs.store import row_text
 from screwbench.json_types import JsonValue
 from screwbench.outputs.folders import check_folder
 from screwbench.scenario import load_yaml
 from screwbench.sim.summary import RunSummary
 from screwbench.studies.compare import Comparison, RunRecord, write_comparison
-from screwbench.studies.jobs.job import Job
-from screwbench.studies.jobs.runner import SWEEP_OUTPUTS, run_jobs, validate_jobs
-from screwbench.studies.jobs.store import row_text
-from screwbench.studies.size import check_size
 
 R_OVER_H = "controller.r_over_h"
 STRATEGY = "controller.strategy"
@@ -167,8 +167,8 @@ def run_grid(
 
     `writers` are each run folder's outputs (`outputs.run_folder.WRITERS`); `scheduler` /
     `dask_local` run the grid on a Dask cluster instead of the local process pool; a rerun of
-    the same command reuses the runs whose inputs have not changed (`studies.jobs`); `monitor`
-    is told the plan and each row (`studies.jobs.Monitor`); more than `studies.size.MAX_RUNS`
+    the same command reuses the runs whose inputs have not changed (`jobs`); `monitor`
+    is told the plan and each row (`jobs.Monitor`); more than `jobs.size.MAX_RUNS`
     runs need `yes`. String paths are fine.
     """
     scenario_path, out_dir = Path(scenario_path), Path(out_dir)

@@ -16,15 +16,15 @@ import numpy as np
 import yaml
 
 from screwbench.errors import ConfigError, ScenarioFileError
+from screwbench.jobs import Job, run_jobs, validate_jobs
+from screwbench.jobs.size import check_size
+from screwbench.jobs.store import Row, row_number, row_text
 from screwbench.json_types import JsonValue
 from screwbench.outputs.folders import check_folder
 from screwbench.scenario import load_yaml
 from screwbench.scenario.yaml_io import DuplicateKeyError
 from screwbench.sim.summary import RunSummary
 from screwbench.sim.validity import passed_through
-from screwbench.studies.jobs import Job, run_jobs, validate_jobs
-from screwbench.studies.jobs.store import Row, row_number, row_text
-from screwbench.studies.size import check_size
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -27,10 +27,10 @@ from typing import TypedDict
 import numpy as np
 
 from screwbench.experiments.base import insertion_summary
+from screwbench.jobs.store import Row, row_text
 from screwbench.json_types import JsonLikeObject, as_float, as_object
 from screwbench.sim.summary import InsertionSummary, RunSummary
 from screwbench.sim.validity import penetration_limit_m
-from screwbench.studies.jobs.store import Row, row_text
 
 SCREWS = {"screw_1": 1.0, "screw_2": 2.0}  # variant -> r/h
 AZIMUTH_BINS = 8

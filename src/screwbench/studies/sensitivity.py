@@ -16,9 +16,9 @@ from typing import Any, TypedDict
 import numpy as np
 
 from screwbench.experiments.base import window_fz
+from screwbench.jobs.job import Job
+from screwbench.jobs.store import Row, row_text
 from screwbench.sim.summary import RunSummary
-from screwbench.studies.jobs.job import Job
-from screwbench.studies.jobs.store import Row, row_text
 from screwbench.studies.unknowns import UNKNOWNS, Unknown
 
 # Table 5's linear run and its screw at r/h 1 and 2: the cases of this study and of the
