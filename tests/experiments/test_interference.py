@@ -120,8 +120,8 @@ def test_heavy_patches_chatter_and_the_run_says_so():
     MuJoCo's soft cone pushes them off the peg and the run is invalid, naming the cause."""
     summary = run_scenario(
         load_scenario(STRAIGHT, ["controller.r_over_h=4", "interference.patch_mass_kg=0.3"])
-    ).summary
-    assert any("chattered" in r for r in summary["invalid_reasons"])
+    ).summary.to_json_dict()
+    assert any("chattered" in str(r) for r in summary["invalid_reasons"])
     assert summary["fa_n"] < 0.5 * summary["fa_theory_n"]  # what it would have reported
 
 
@@ -158,18 +158,19 @@ def test_straight_peg_follows_eq_35_36(straight_runs, k, depth_mm):
 
 @pytest.mark.xdist_group("straight_runs")  # one worker: the three runs once
 def test_straight_peg_wrench_pitch(straight_runs):
-    s = straight_runs[1.0].summary
+    s = straight_runs[1.0].summary.to_json_dict()
     assert s["h_w_mm"] / s["h_w_theory_mm"] >= 0.95  # Table 4's R_h, paper 82-96 %
     assert s["max_penetration_mm"] < 0.02  # the peg/patch contacts, not the rubber
     for k in (1.0, 4.0):
-        assert straight_runs[k].summary["normal_scatter"] < NORMAL_SCATTER_LIMIT
-        assert not straight_runs[k].summary.get("invalid_reasons")
+        tree = straight_runs[k].summary.to_json_dict()
+        assert tree["normal_scatter"] < NORMAL_SCATTER_LIMIT
+        assert not tree.get("invalid_reasons")
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("k", TABLE3)
 def test_table3_wrench_pitch_straight(k):
-    s = run_scenario(load_scenario(STRAIGHT, [f"controller.r_over_h={k}"])).summary
+    s = run_scenario(load_scenario(STRAIGHT, [f"controller.r_over_h={k}"])).summary.to_json_dict()
     assert s["status"] == "inserted"
     assert s["h_w_mm"] / s["h_w_theory_mm"] >= 0.95
     assert s["fa_n"] == pytest.approx(s["fa_theory_n"], rel=0.10)
@@ -182,7 +183,7 @@ def test_table4_taper_trends():
     rows = []
     for k in [0.0, *TABLE3]:
         over = ["controller.strategy=linear"] if k == 0 else [f"controller.r_over_h={k}"]
-        s = run_scenario(load_scenario(TAPER, over)).summary
+        s = run_scenario(load_scenario(TAPER, over)).summary.to_json_dict()
         assert s["status"] == "inserted"
         rows.append((s["fa_n"], s["mt_nm"]))
     fa, mt = np.array(rows).T
