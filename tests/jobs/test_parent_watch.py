@@ -48,7 +48,11 @@ def _descendants_of(pid: int, cwd: Path) -> list[int]:
 
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
 @pytest.mark.parametrize(
-    "backend", [["--workers", "2"], ["--dask-local", "2"]], ids=["pool", "dask"]
+    "backend",
+    # slow: Dask's workers and nannies run the same watch as a preload; its cluster's start-up
+    # is most of the 9 s (the pool's kill -9 stays in the default run)
+    [["--workers", "2"], pytest.param(["--dask-local", "2"], marks=pytest.mark.slow)],
+    ids=["pool", "dask"],
 )
 def test_kill_9_of_a_sweep_leaves_no_worker_and_only_finished_runs(tmp_path, backend):
     proc = subprocess.Popen(

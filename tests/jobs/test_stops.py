@@ -53,7 +53,9 @@ def uninterrupted(tmp_path_factory):
     "backend,signum",
     [
         (["--workers", "2"], signal.SIGINT),
-        (["--dask-local", "2"], signal.SIGINT),
+        # slow: a local Dask cluster's start-up is most of its 13 s; the stop while the Dask
+        # workers start stays in the default run (tests/jobs/test_dask_cluster.py)
+        pytest.param(["--dask-local", "2"], signal.SIGINT, marks=pytest.mark.slow),
         (["--workers", "2"], signal.SIGTERM),
     ],
     ids=["pool-sigint", "dask-sigint", "pool-sigterm"],

@@ -18,13 +18,18 @@ TABLE5 = str(SCENARIOS / "table5.yaml")
 
 
 def test_an_unchanged_check_passes_and_writes_junit(baseline, tmp_path):
-    """A check of the unchanged physics passes; run again, it replaces the JUnit report it
-    wrote (a file screwbench did not write is refused: test_baseline.py)."""
-    for _ in range(2):
-        result = run_cli(
-            "check", str(baseline), "--junit-xml", "check.xml", "--workers", "2", cwd=tmp_path
-        )
-        assert result.returncode == 0, result.stderr
+    """A check of the unchanged physics passes and writes its JUnit report over one it wrote
+    before (a file screwbench wrote is replaced, one it did not write is refused:
+    test_baseline.py)."""
+    # an earlier check's report (7 points, 3 failed), as a check writes its first lines
+    (tmp_path / "check.xml").write_text(
+        '<?xml version="1.0" encoding="utf-8"?>\n<testsuites><testsuite name="screwbench check"'
+        ' tests="7" failures="3"></testsuite></testsuites>\n'
+    )
+    result = run_cli(
+        "check", str(baseline), "--junit-xml", "check.xml", "--workers", "2", cwd=tmp_path
+    )
+    assert result.returncode == 0, result.stderr
     assert "+0.00" in result.stdout and "check passed" in result.stdout
     suite = ET.parse(tmp_path / "check.xml").getroot().find("testsuite")
     assert suite.get("tests") == "1" and suite.get("failures") == "0"

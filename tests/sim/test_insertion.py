@@ -42,6 +42,10 @@ def test_friction_ratio_regression(linear_summary):
     assert abs(ratio - theory_ratio(1.0)) <= 0.03
 
 
+# Slow: the pyramidal cone's runs take twice an elliptic cone's. That the CI check catches a
+# changed physics stays in the default run (tests/regression/test_check.py: a broken Eq. 42
+# alternation, a +10 % friction).
+@pytest.mark.slow
 def test_regression_catches_a_pyramidal_cone():
     # With a pyramidal cone the regression must fail: a run that does not insert, or a ratio
     # off Eq. 9 by more than the 3 pp tolerance.
