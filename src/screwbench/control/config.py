@@ -11,6 +11,7 @@ file without this module knowing them.
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any, TypeVar
 
@@ -47,15 +48,19 @@ class StrategySection:
 S = TypeVar("S", bound=StrategySection)
 
 
+_section_source: list[Callable[[], tuple[type[StrategySection], ...]]] = []
+
+
+def read_sections_from(source: Callable[[], tuple[type[StrategySection], ...]]) -> None:
+    """Where `strategy_sections` reads the registered strategies' sections: the strategies'
+    registry gives it (`control.strategies`, imported with the package), so that this module,
+    which the strategies import, imports none of them."""
+    _section_source[:] = [source]
+
+
 def strategy_sections() -> tuple[type[StrategySection], ...]:
     """The section class of every registered strategy, once each, in registration order."""
-    from screwbench.control.strategies import STRATEGIES  # (the registry imports this module)
-
-    found: list[type[StrategySection]] = []
-    for strategy in STRATEGIES.entries():
-        if strategy.section is not None and strategy.section not in found:
-            found.append(strategy.section)
-    return tuple(found)
+    return _section_source[0]() if _section_source else ()
 
 
 def _default_sections() -> tuple[StrategySection, ...]:

@@ -14,7 +14,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Any
 
-from screwbench.control.config import ControllerConfig
+from screwbench.control.config import ControllerConfig, StrategySection, read_sections_from
 from screwbench.control.screw import Screw
 from screwbench.control.spin import Spin
 from screwbench.control.strategy import REFERENCE, Linear, Strategy
@@ -24,6 +24,19 @@ STRATEGIES: Registry[Strategy] = Registry("strategy", "controller.strategy")
 STRATEGIES.add(Linear())
 STRATEGIES.add(Screw())
 STRATEGIES.add(Spin())
+
+
+def _sections() -> tuple[type[StrategySection], ...]:
+    """The section class of every registered strategy, once each, in registration order (a
+    strategy registered later, e.g. by a test, included)."""
+    found: list[type[StrategySection]] = []
+    for strategy in STRATEGIES.entries():
+        if strategy.section is not None and strategy.section not in found:
+            found.append(strategy.section)
+    return tuple(found)
+
+
+read_sections_from(_sections)
 
 StrategyKey = tuple[Any, ...]  # (name, value of each of its parameters)
 

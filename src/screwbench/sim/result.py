@@ -1,5 +1,5 @@
-"""What a run produces: the time-series table (`COLUMNS`, read by the named slices below,
-never by column numbers) and `RunResult`."""
+"""What a run produces: `RunResult`, with its time-series table (`COLUMNS`, read by the named
+slices of `sim.columns`, re-exported here, never by column numbers)."""
 
 from __future__ import annotations
 
@@ -8,6 +8,29 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from screwbench.sim.columns import (
+    COLUMN,
+    COLUMNS,
+    CONTACT_NORMAL,
+    DELTA_P,
+    DEPTH,
+    DTHZ,
+    DZ,
+    FORCE,
+    FX,
+    FY,
+    FZ,
+    GRIP_SLIP,
+    MOMENT,
+    MX,
+    MY,
+    MZ,
+    PENETRATION,
+    TIME,
+    WRENCH,
+    Q,
+)
+
 if TYPE_CHECKING:
     import pandas as pd
 
@@ -15,31 +38,29 @@ if TYPE_CHECKING:
     from screwbench.scenario.model import Scenario
     from screwbench.sim.summary import RunSummary
 
-COLUMNS = (
-    ["time_s", "depth_mm"]
-    + [f"q{i}_rad" for i in range(1, 7)]
-    + ["fx_n", "fy_n", "fz_n", "mx_nm", "my_nm", "mz_nm"]
-    + ["dx_mm", "dy_mm", "dz_mm", "dthx_deg", "dthy_deg", "dthz_deg"]
-    + ["penetration_mm", "contact_normal_n", "grip_slip_deg"]
-)
-COLUMN = {name: i for i, name in enumerate(COLUMNS)}
-
-# Named columns and slices of the table (one row per control period).
-TIME = COLUMN["time_s"]
-DEPTH = COLUMN["depth_mm"]  # tip depth below the chamfer bottom (point contact: the slide)
-Q = slice(COLUMN["q1_rad"], COLUMN["q6_rad"] + 1)  # measured joint positions
-WRENCH = slice(COLUMN["fx_n"], COLUMN["mz_nm"] + 1)  # environment on peg, tool frame, at tip
-FORCE = slice(COLUMN["fx_n"], COLUMN["fz_n"] + 1)
-MOMENT = slice(COLUMN["mx_nm"], COLUMN["mz_nm"] + 1)
-FX, FY, FZ = COLUMN["fx_n"], COLUMN["fy_n"], COLUMN["fz_n"]
-MX, MY, MZ = COLUMN["mx_nm"], COLUMN["my_nm"], COLUMN["mz_nm"]
-DELTA_P = slice(COLUMN["dx_mm"], COLUMN["dthz_deg"] + 1)  # commanded Delta P, mm and deg
-DZ = COLUMN["dz_mm"]
-DTHZ = COLUMN["dthz_deg"]
-PENETRATION = COLUMN["penetration_mm"]  # deepest contact penetration of the period
-# Sum of the contacts' normal forces (MuJoCo's, not the sensor's): what the friction acts on.
-CONTACT_NORMAL = COLUMN["contact_normal_n"]
-GRIP_SLIP = COLUMN["grip_slip_deg"]  # how far the peg has turned in the fingers
+__all__ = [
+    "COLUMNS",
+    "COLUMN",
+    "TIME",
+    "DEPTH",
+    "Q",
+    "WRENCH",
+    "FORCE",
+    "MOMENT",
+    "FX",
+    "FY",
+    "FZ",
+    "MX",
+    "MY",
+    "MZ",
+    "DELTA_P",
+    "DZ",
+    "DTHZ",
+    "PENETRATION",
+    "CONTACT_NORMAL",
+    "GRIP_SLIP",
+    "RunResult",
+]
 
 
 @dataclass(kw_only=True)

@@ -22,7 +22,7 @@ from typing import Any, ClassVar, TypeVar
 import numpy as np
 
 from screwbench.json_types import JsonMapping, JsonObject, JsonValue, as_float, as_object
-from screwbench.sim.result import (
+from screwbench.sim.columns import (
     CONTACT_NORMAL,
     DEPTH,
     DTHZ,
