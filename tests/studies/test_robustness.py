@@ -11,7 +11,12 @@ import pytest
 from conftest import SCENARIOS
 from screwbench import load_scenario, theory
 from screwbench.studies.random_sweep import run_sweep_file
-from screwbench.studies.robustness import analyse
+from screwbench.studies.robustness import (
+    analyse,
+    compare_with_reference,
+    format_comparison,
+    format_report,
+)
 
 SWEEP = SCENARIOS / "robustness.yaml"
 
@@ -87,3 +92,42 @@ def test_robustness_over_200_draws(tmp_path):
         assert abs(ratio["mean_pp"] - shift) < 2.5
         assert ratio["stroke_asymmetry_pp"]["mean_abs"] < 5.0
     assert max(report.no_contact_fraction.values()) < 0.1
+
+
+def test_a_variant_with_one_usable_draw_prints_without_its_spreads():
+    """One usable draw has no SD (None): the line says "-" where a spread would be."""
+    text = format_report(analyse([_row("linear", 0, -10.0), _row("screw_1", 0, -7.0)]))
+    line = next(line for line in text.splitlines() if line.startswith("  screw_1 (r/h"))
+    assert "R' - Eq. 9 = " in line and "(SD - over 1 draws" in line
+
+
+def test_a_sweep_against_its_reference_names_the_statuses_that_differ_and_the_ratio_moved():
+    rows = [
+        _row("linear", 0, -10.0),
+        _row("screw_1", 0, -7.0),  # R' 70 %
+        _row("linear", 1, -20.0, status="jammed"),
+        _row("screw_1", 1, -15.0),
+        _row("linear", 2, -10.0),
+        _row("screw_1", 2, -8.0, valid=False),  # invalid: no ratio from draw 2
+    ]
+    reference = [
+        _row("linear", 0, -10.0 * 1.05),
+        _row("screw_1", 0, -7.5 * 1.05),  # R' 75 %
+        _row("linear", 1, -20.0),
+        _row("screw_1", 1, -14.0),
+        _row("linear", 2, -12.0),
+        _row("screw_1", 2, -8.0),
+    ]
+    c = compare_with_reference(rows, reference)
+    assert (c.runs, c.draws, c.invalid) == (6, 3, 1)
+    assert c.differ == [("linear", 1, "jammed", "inserted")]
+    mine, theirs, pp, n = c.ratio_pp["screw_1"]
+    assert (mine, theirs, n) == (pytest.approx(70.0), pytest.approx(75.0), 1)
+    assert pp == pytest.approx(-5.0)
+    # the linear F_z on draws 0 and 2 (draw 1 jammed): -10 / -10.5 - 1 and -10 / -12 - 1
+    assert c.linear_errors == pytest.approx([1 / 1.05 - 1, 10 / 12 - 1])
+    assert c.wall_ratio is None  # (these summaries record no wall time)
+    text = format_comparison(c, "a uniform 0.125 ms reference")
+    assert "3 draws: 1 default runs invalid, 1 statuses differ" in text
+    assert "linear draw 1: jammed (reference inserted)" in text
+    assert "-5.00 pp, mean over 1 draws" in text

@@ -32,6 +32,7 @@ from screwbench.json_types import JsonLikeObject, as_float, as_object
 from screwbench.sim.summary import InsertionSummary, RunSummary
 from screwbench.sim.validity import penetration_limit_m
 
+LINEAR = "linear"  # the sweep file's linear variant, the reference of every ratio
 SCREWS = {"screw_1": 1.0, "screw_2": 2.0}  # variant -> r/h
 AZIMUTH_BINS = 8
 NUMERICAL = ("MuJoCo warning", "non-finite")
@@ -174,7 +175,7 @@ def _ratio_stats(
     azimuth: list[float] = []
     asym: list[float] = []
     for i in samples:
-        lin, scr = by_sample.get(("linear", i)), by_sample.get((variant, i))
+        lin, scr = by_sample.get((LINEAR, i)), by_sample.get((variant, i))
         if lin is None or scr is None or not (_usable(lin) and _usable(scr)):
             continue
         fz_lin, fz_scr = lin.mean_fz_window_n, scr.mean_fz_window_n
@@ -218,6 +219,11 @@ def _ratio_stats(
     }
 
 
+def _number(value: float | None, spec: str) -> str:
+    """`value` formatted, or "-" where there is none (an SD of a single draw)."""
+    return "-" if value is None else format(value, spec)
+
+
 def format_report(report: RobustnessReport) -> str:
     """The benchmark's printout."""
     lines = [f"robustness: {report.draws} draws, {report.runs} runs"]
@@ -238,9 +244,10 @@ def format_report(report: RobustnessReport) -> str:
         asym = r["stroke_asymmetry_pp"]
         lines.append(
             f"  {variant} (r/h {r['r_over_h']:g}, Eq. 9 {r['eq9_pct']:.1f} %): R' - Eq. 9 = "
-            f"{r['mean_pp']:+.1f} pp (SD {r['sd_pp']:.1f} over {r['draws']} draws; SD of the "
-            f"8 azimuth-bin means {r['sd_of_azimuth_means_pp']:.1f}); +turn - -turn strokes "
-            f"{asym['mean']:+.1f} pp (mean |.| {asym['mean_abs']:.1f})"
+            f"{_number(r['mean_pp'], '+.1f')} pp (SD {_number(r['sd_pp'], '.1f')} over "
+            f"{r['draws']} draws; SD of the 8 azimuth-bin means "
+            f"{_number(r['sd_of_azimuth_means_pp'], '.1f')}); +turn - -turn strokes "
+            f"{_number(asym['mean'], '+.1f')} pp (mean |.| {_number(asym['mean_abs'], '.1f')})"
         )
     frac = ", ".join(f"{v} {100 * f:.0f} %" for v, f in report.no_contact_fraction.items())
     lines.append(f"  no contact in the window: {frac}")
@@ -272,3 +279,121 @@ def plot_report(report: RobustnessReport, path) -> None:
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
+
+
+@dataclass(frozen=True, kw_only=True)
+class ReferenceComparison:
+    """A sweep's runs against the same draws at a reference step (`compare_with_reference`).
+
+    Attributes:
+        runs: runs present in both; draws: their draws.
+        invalid: of those, the sweep's runs that are not valid.
+        differ: (variant, draw, status, reference's status) where the statuses differ.
+        ratio_pp: per twisting variant, R'_Fz minus the reference's (pp, the mean over the
+            draws whose four runs are usable), and how many draws that is.
+        linear_errors: the linear F_z over the reference's, less 1, per draw usable in both.
+        wall_ratio, steps_ratio: summed `wall_time_s` and `mj_steps` over the reference's (None
+            if the reference recorded none).
+    """
+
+    runs: int
+    draws: int
+    invalid: int
+    differ: list[tuple[str, int, str, str]]
+    ratio_pp: dict[str, tuple[float, float, float, int]]  # (R', reference's R', pp, draws)
+    linear_errors: list[float]
+    wall_ratio: float | None
+    steps_ratio: float | None
+
+
+def _by_run(rows: list[Row]) -> dict[tuple[str, int], InsertionSummary | None]:
+    """Each row's summary (None for a failed job) by (variant, draw)."""
+    return {
+        (row_text(row, "variant"), int(as_float(row["sample"], "sample"))): _summary(row)
+        for row in rows
+    }
+
+
+def compare_with_reference(rows: list[Row], reference: list[Row]) -> ReferenceComparison:
+    """The sweep's runs `rows` against `reference`'s runs of the same draws: statuses, R'_Fz
+    and the linear F_z (over the draws usable in both: `_usable`), and the cost."""
+    runs, ref = _by_run(rows), _by_run(reference)
+    keys = [k for k in sorted(ref) if k in runs]
+
+    def status(s: InsertionSummary | None) -> str:
+        return s.status if s is not None else "failed"
+
+    def fz(
+        table: dict[tuple[str, int], InsertionSummary | None], key: tuple[str, int]
+    ) -> float | None:
+        s = table.get(key)
+        return s.mean_fz_window_n if s is not None and _usable(s) else None
+
+    draws = sorted({i for _, i in keys})
+    ratio_pp: dict[str, tuple[float, float, float, int]] = {}
+    for variant in sorted({v for v, _ in keys} - {LINEAR}):
+        pairs = []  # (the sweep's, the reference's) screw / linear F_z, draws usable in both
+        for i in draws:
+            mine, mine_lin = fz(runs, (variant, i)), fz(runs, (LINEAR, i))
+            theirs, theirs_lin = fz(ref, (variant, i)), fz(ref, (LINEAR, i))
+            if mine and mine_lin and theirs and theirs_lin:
+                pairs.append((mine / mine_lin, theirs / theirs_lin))
+        if pairs:
+            mine = sum(p for p, _ in pairs) / len(pairs)
+            theirs = sum(p for _, p in pairs) / len(pairs)
+            ratio_pp[variant] = (100 * mine, 100 * theirs, 100 * (mine - theirs), len(pairs))
+    linear_errors = []
+    for i in draws:
+        mine_lin, theirs_lin = fz(runs, (LINEAR, i)), fz(ref, (LINEAR, i))
+        if mine_lin and theirs_lin:
+            linear_errors.append(mine_lin / theirs_lin - 1)
+    mine_s = [runs[k] for k in keys]
+    theirs_s = [ref[k] for k in keys]
+
+    def total(summaries: list[InsertionSummary | None], field: str) -> float:
+        return sum(float(getattr(s, field)) for s in summaries if s is not None)
+
+    def ratio(field: str) -> float | None:
+        theirs_total = total(theirs_s, field)
+        return total(mine_s, field) / theirs_total if theirs_total else None
+
+    return ReferenceComparison(
+        runs=len(keys),
+        draws=len(draws),
+        invalid=sum(s is None or not (s.checks is not None and s.checks.valid) for s in mine_s),
+        differ=[
+            (v, i, status(runs[v, i]), status(ref[v, i]))
+            for v, i in keys
+            if status(runs[v, i]) != status(ref[v, i])
+        ],
+        ratio_pp=ratio_pp,
+        linear_errors=linear_errors,
+        wall_ratio=ratio("wall_time_s"),
+        steps_ratio=ratio("mj_steps"),
+    )
+
+
+def format_comparison(c: ReferenceComparison, reference: str) -> str:
+    """The comparison's printout (`reference`: what the reference is, e.g. its step)."""
+    lines = [
+        f"  against {reference}, {c.runs} runs on {c.draws} draws: {c.invalid} default runs "
+        f"invalid, {len(c.differ)} statuses differ",
+        *(f"    {v} draw {i}: {a} (reference {b})" for v, i, a, b in c.differ),
+        *(
+            f"    {v}: R'_Fz {mine:.2f} % against {theirs:.2f} % ({pp:+.2f} pp, mean over "
+            f"{n} draws)"
+            for v, (mine, theirs, pp, n) in c.ratio_pp.items()
+        ),
+    ]
+    if c.linear_errors:
+        e = c.linear_errors
+        lines.append(
+            f"    linear F_z against the reference: mean {100 * sum(e) / len(e):+.2f} %, "
+            f"worst {100 * max(e, key=abs):+.2f} % ({len(e)} draws)"
+        )
+    if c.wall_ratio is not None and c.steps_ratio is not None:
+        lines.append(
+            f"    cost against the reference: wall {c.wall_ratio:.2f}x, "
+            f"MuJoCo steps {c.steps_ratio:.2f}x"
+        )
+    return "\n".join(lines)
