@@ -100,7 +100,7 @@ REPORTS: dict[str, list[str]] = {
     "table4_sensitivity": [
         r"^ +R_h % at r/h 1$",
         r"^paper +90\.0$",
-        r"^baseline +\| peaks +[0-9.]+ \(RMS [0-9.]+ pp, (rising|not rising)\) \| steady ",
+        r"^baseline +\| peaks +[0-9.]+ \(RMS +[0-9.]+ pp, (rising|not rising)\) \| steady ",
     ],
     "workload": [
         r"^best of 1 interleaved rounds, 1 mm deep, realtime factors:$",

@@ -96,19 +96,30 @@ def test_anisotropic_friction_follows_the_orthotropic_law(anisotropy):
         assert result.mu_a == pytest.approx(MU / math.sqrt(1 + (anisotropy * k) ** 2), rel=0.02)
 
 
-def test_a_held_peg_creeps_slowly_and_noslip_stops_it():
+def test_a_held_load_leaks_away_faster_at_a_finer_step_unless_the_friction_sticks():
     """Half of mu N along the axis of a peg pressed on the wall with 20 N: Coulomb friction
-    holds it. MuJoCo's regularised friction lets it creep: a few um/s (0.2 % of Table 5's
-    1 mm/s: over a 2 s stall 4 um, a fifth of the clearance); its noslip solver stops it."""
+    holds it, and the sensor keeps reading the push. MuJoCo's regularised friction is a
+    damper below saturation: the peg creeps and the push relaxes, at a speed
+    (1 - d) / d f tau_f / (2 impratio m) that grows as the contact's impedance d falls, i.e.
+    as its time constant (2 steps) shrinks ((1 - d) / d ~ m / (k tau^2): 16 times faster at a
+    quarter of the step). The noslip pass (the default: one primal pass) holds the push at
+    every step: a jam is then the friction's, not the step's (docs/robustness.md)."""
     import dataclasses
 
     from screwbench.cell.check import ideal_config
     from screwbench.cell.friction_probe import hold_creep
 
     config = ideal_config("irb1200_5_09")
-    creep, _ = hold_creep(cached_cell(config))
-    assert 0 <= creep < 5e-6
-    exact = dataclasses.replace(
-        config, contact=dataclasses.replace(config.contact, noslip_iterations=10)
-    )
-    assert abs(hold_creep(cached_cell(exact))[0]) < 1e-8
+
+    def held(timestep_s: float, noslip: int) -> tuple[float, float]:
+        contact = dataclasses.replace(config.contact, noslip_iterations=noslip)
+        cell = cached_cell(dataclasses.replace(config, timestep_s=timestep_s, contact=contact))
+        return hold_creep(cell, hold_s=0.4)
+
+    push_n = 0.5 * config.friction * 20.0
+    for dt in (0.5e-3, 0.125e-3):
+        speed, force = held(dt, 1)
+        assert abs(speed) < 2e-6  # (under 0.2 % of Table 5's 1 mm/s)
+        assert force > 0.9 * push_n
+    coarse, fine = held(0.5e-3, 0)[1], held(0.125e-3, 0)[1]
+    assert fine < 0.1 * push_n < coarse < 0.8 * push_n

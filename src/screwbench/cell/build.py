@@ -127,6 +127,8 @@ def _new_spec(cfg: CellConfig, profile: RobotProfile) -> mujoco.MjSpec:
     )
     opt.impratio = cfg.contact.impratio
     opt.noslip_iterations = cfg.contact.noslip_iterations
+    if cfg.contact.noslip_mode == "primal":  # (MuJoCo 4.2: noslip inside the Newton solver)
+        opt.enableflags |= mujoco.mjtEnableBit.mjENBL_PRIMALNOSLIP
     opt.solver = mujoco.mjtSolver.mjSOL_NEWTON
     opt.iterations = 100
     opt.tolerance = 1e-10

@@ -17,12 +17,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Literal
 
 import numpy as np
 
 from screwbench.units import check_bounds, param
 
 Solimp = tuple[float, float, float, float, float]
+NoslipMode = Literal["primal", "dual"]
 # Every component of an impedance within (0, 100] (`validate_solimp` checks each one's own
 # range: d0, dwidth and mid in (0, 1), width > 0, power >= 1).
 SOLIMP_MAX = 100.0
@@ -51,8 +53,18 @@ class ContactConfig:
         friction_timeconst_s: solref time constant of the friction rows (MuJoCo's friction
             decelerates a slip at the reference rate 2 / tau_f).
         impratio: friction-to-normal impedance ratio.
-        noslip_iterations: MuJoCo's noslip solver after the main one: the friction rows solved
-            without regularisation, so that a held part sticks instead of creeping (0: off).
+        noslip_iterations: MuJoCo's noslip: the friction rows solved without regularisation,
+            so that a friction that holds a load sticks instead of creeping (0: off). In the
+            primal mode the passes of the main solver (1 by default), in the dual mode the PGS
+            sweeps after it. Without it the regularised friction is a damper below
+            saturation: a held peg creeps at a speed that grows as the contact's time constant
+            shrinks (tests/cell/test_friction_probe.py), and a peg wedged under the 100 N push
+            creeps through a jam at a fine step (docs/robustness.md): a jam would be a
+            property of the step, not of the friction.
+        noslip_mode: "primal" (MuJoCo's `mjENBL_PRIMALNOSLIP`, 4.2: inside the Newton solver,
+            the normal forces solved together with the friction; 1.13x the cost of a run
+            without noslip on Table 5's seed 11) or "dual" (the PGS pass after the main solver,
+            1.20x).
         margin_m: contact margin (0: contacts act on touch).
         native_ccd: MuJoCo's native convex collision (GJK/EPA) for the mesh and cylinder pairs;
             False: libccd's MPR (its contacts differ a little; on 13 of 20 jam-study draws
@@ -69,7 +81,8 @@ class ContactConfig:
     solimp: Solimp | None = param(None, gt=0, le=SOLIMP_MAX)
     friction_timeconst_s: float = param(5.0, "ms", gt=0, le=1000)
     impratio: float = param(10.0, gt=0, le=1e4)
-    noslip_iterations: int = param(0, ge=0, le=1000)
+    noslip_iterations: int = param(1, ge=0, le=1000)
+    noslip_mode: NoslipMode = param("primal")
     margin_m: float = param(0.0, "mm", ge=0, le=10)
     native_ccd: bool = param(True)
 

@@ -76,8 +76,17 @@ DEVICES: dict[str, Device] = {
     "friction regularisation: impratio (10)": Device(
         {"impratio 100": ["cell.contact.impratio=100"]}, "impratio 100"
     ),
-    "noslip iterations (0)": Device(
-        {"noslip 10": ["cell.contact.noslip_iterations=10"]}, "noslip 10"
+    # friction that sticks where it holds a load (`cell.contact.noslip_*`: one primal pass);
+    # more passes, or MuJoCo's dual pass, are the refined limits
+    "noslip (1 primal pass)": Device(
+        {
+            "noslip 3 primal passes": ["cell.contact.noslip_iterations=3"],
+            "noslip dual, 10 sweeps": [
+                "cell.contact.noslip_mode=dual",
+                "cell.contact.noslip_iterations=10",
+            ],
+        },
+        "noslip 3 primal passes",
     ),
     "contact time constant (2 timesteps, 1 ms)": Device(
         {"tau 0.5 ms": ["cell.contact.timeconst_ms=0.5"]}, "tau 0.5 ms"
