@@ -2,8 +2,8 @@
 users are: a tight fit (10 um radial, mu 0.25, 1.5 mm/s), the paper's cell at r/h 3, Table 5's
 draws.
 
-For each case and setting (the defaults before the error control: 0.5 ms, 0.125 ms in the
-mouth; the default with error control; a uniform 0.25 ms step; the uniform 0.125 ms
+For each case and setting (the defaults before issue 36: 0.5 ms, 0.125 ms in the mouth, no
+noslip; the default with error control; a uniform 0.25 ms step; the uniform 0.125 ms
 reference) it prints per variant the valid share, the seeds whose status differs from the
 reference, the deepest penetration and the mean F_z against the reference's (over the seeds
 valid in both); per setting R'_Fz, the summed `wall_time_s` (the jobs interleaved, so each
@@ -32,9 +32,10 @@ CASES = {  # name: (overrides, {variant: overrides})
 }
 FIXED = ["run.error_control=false", "run.mouth_timestep_ms=null"]
 SETTINGS = {
-    "before (0.5 ms, 0.125 in the mouth, no control)": [
+    "before (0.5 ms, 0.125 in the mouth, no control, no noslip)": [
         "run.error_control=false",
         "run.mouth_timestep_ms=0.125",
+        "cell.contact.noslip_iterations=0",
     ],
     "default (error control, 0.5 ms)": [],
     "uniform 0.25 ms": [*FIXED, "run.timestep_ms=0.25"],

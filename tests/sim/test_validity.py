@@ -240,3 +240,38 @@ def test_a_uniformly_finer_step_and_libccd_also_resolve_the_crossing():
     assert not passed_through(fine.invalid_reasons) and fine.max_penetration_mm < 0.005
     mpr = _jam_draw(UNIFORM_STEP, NO_CONTROL, "cell.contact.native_ccd=false")
     assert not passed_through(mpr.invalid_reasons) and mpr.max_penetration_mm < 0.005
+
+
+def _robustness_draw(name: str, *extra: str) -> InsertionSummary:
+    """A run of scenarios/robustness.yaml's draws (`random_jobs`' name: "linear_00029")."""
+    from screwbench.studies.random_sweep import load_sweep_file, random_jobs
+
+    (job,) = [j for j in random_jobs(load_sweep_file(SCENARIOS / "robustness.yaml"))
+              if j.name == name]  # fmt: skip
+    return run_scenario(load_scenario(TABLE5, [*job.overrides, *extra])).summary
+
+
+FINE = ("run.error_control=false", "run.timestep_ms=0.125")
+
+
+def test_a_jam_is_the_frictions_and_the_same_at_a_quarter_of_the_step():
+    # (about 2 s) Draw 29 (5.2 um of radial clearance, mu 0.17, 0.77 mm/s) wedges at the mouth
+    # and stops against the 100 N push. A jam is a result only if the step did not make it:
+    # at a uniform 0.125 ms step (its contact's time constant a quarter of the default's) the
+    # peg jams where the default's does.
+    default = _robustness_draw("linear_00029")
+    fine = _robustness_draw("linear_00029", *FINE)
+    assert default.status == fine.status == "jammed"
+    assert default.is_valid and fine.is_valid
+    assert default.depth_reached_mm == pytest.approx(fine.depth_reached_mm, abs=0.2)
+
+
+@pytest.mark.slow
+def test_without_sticking_friction_a_finer_step_creeps_through_the_jam():
+    # (about 8 s) The regularised friction creeps below saturation, at a speed that grows as
+    # the contact's time constant shrinks (tests/cell/test_friction_probe.py): at 0.125 ms the
+    # wedge of the test above lets the peg through, at 0.5 ms it still holds it.
+    crept = _robustness_draw("linear_00029", *FINE, "cell.contact.noslip_iterations=0")
+    assert crept.status == "inserted"
+    held = _robustness_draw("linear_00029", "cell.contact.noslip_iterations=0")
+    assert held.status == "jammed"

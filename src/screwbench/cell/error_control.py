@@ -23,6 +23,15 @@ um at 100 N, 1.03 um at 300 N, `cell.probe.side_load_penetration`), so a contact
 (`sim.validity.PENETRATION_LIMIT_M`): one number. A period still deeper at the end of its
 finest step is kept and counted (`unresolved`): the run's validity says so.
 
+A stall is the other place where the step decides the outcome. A peg held still against the
+push for the jam watch's time is "jammed"; whether it stays held is the friction's (which
+sticks: `ContactConfig.noslip_iterations`) and the wedge's, but at the coarse step the wedge
+can hold a peg that a finer step lets go (robustness draw 7 at r/h 1 jams at 0.5 ms and inserts
+at 0.25, 0.125 and 0.0625 ms; docs/robustness.md). While the insertion loop sees the peg
+stalling (the jam's condition held for `STALL_TIME_S`: `sim.guards.JamWatch.stalling`) the
+periods start no coarser than `stall_halvings` (`hold`), so that a jam is decided at that
+step, the fine reference's; a run that never stalls is unchanged.
+
 The contact's time constant follows the step (2 of its steps, `ContactConfig.timeconst_s`
 None; `cell.pairs.ContactAtStep`): a refined period is stepped as a run at that step would
 step it uniformly, bit for bit (tests/cell/test_error_control.py). With the coarse step's
@@ -41,6 +50,11 @@ TRIP_M = 2e-6  # about twice the converged contact's penetration at 300 N (modul
 # deep, each resolved at 5 (1.7-1.8 um; docs/robustness.md)
 MAX_HALVINGS = 5
 RELAX_PERIODS = 8  # periods within the trip before the step is doubled again (chosen)
+# A stalled peg's periods at 62.5 us at least (chosen: the coarsest level at which the stalls of
+# the robustness benchmark's reference sample take the fine reference's status, docs/robustness.md:
+# draw 7 at r/h 1 jams with 2, inserts with 3, 4 and 5, as at a uniform 0.25-0.0625 ms; draws 19
+# and 29 jam at every step).
+STALL_HALVINGS = 3
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -51,11 +65,14 @@ class ErrorControlConfig:
         trip_m: a contact deeper than this at a chunk's end refines the period.
         max_halvings: how many times the step may be halved.
         relax_periods: periods in a row within the trip before the step is doubled again.
+        stall_halvings: the level a stalled peg's periods start at, at least (`hold`; 0:
+            a stall is stepped as any other period).
     """
 
     trip_m: float = TRIP_M
     max_halvings: int = MAX_HALVINGS
     relax_periods: int = RELAX_PERIODS
+    stall_halvings: int = STALL_HALVINGS
 
 
 @dataclass(kw_only=True)
@@ -70,6 +87,7 @@ class ErrorControl:
         tripped: periods that tripped and were stepped again at a finer step.
         depths_mm: the tip's depth at the end of each period that tripped.
         unresolved: periods still deeper than the trip at the finest step.
+        stalled: periods stepped while the peg stalled (`hold`).
     """
 
     config: ErrorControlConfig = field(default_factory=ErrorControlConfig)
@@ -78,6 +96,8 @@ class ErrorControl:
     tripped: int = 0
     depths_mm: list[float] = field(default_factory=list)
     unresolved: int = 0
+    stalled: int = 0
+    _floor: int = 0
     _calm: int = 0
 
     def __post_init__(self) -> None:
@@ -94,6 +114,17 @@ class ErrorControl:
         contact = data.contact
         return bool((contact.includemargin - contact.dist).max() > self.config.trip_m)
 
+    def hold(self, stalled: bool) -> None:
+        """Whether the peg is stalling (the insertion loop's `JamWatch.stalling`): its next
+        periods start at `stall_halvings` at least while it is."""
+        if stalled:
+            self._floor = min(self.config.stall_halvings, self.max_halvings)
+            self.stalled += 1
+            if self.level < self._floor:
+                self.level, self._calm = self._floor, 0
+        else:
+            self._floor = 0
+
     def after_period(
         self, level: int, depth_m: float, data: mujoco.MjData, *, tripped: bool
     ) -> None:
@@ -107,7 +138,7 @@ class ErrorControl:
         self.unresolved += unresolved
         if level > self.level or unresolved:  # (an unresolved period is not a calm one)
             self.level, self._calm = level, 0
-        elif self.level:
+        elif self.level > self._floor:
             self._calm += 1
             if self._calm >= self.config.relax_periods:
                 self.level, self._calm = self.level - 1, 0
@@ -121,4 +152,5 @@ class ErrorControl:
             "periods_by_halvings": self.periods_at,
             "refined_depth_range_mm": [min(depths), max(depths)] if depths else None,
             "unresolved_periods": self.unresolved,
+            "stalled_periods": self.stalled,
         }

@@ -207,7 +207,9 @@ class Scenario:
             mouth_timestep_s=_finer(self.run.mouth_timestep_s, self.run.timestep_s),
             prune_pairs=self.run.prune_pairs,
             error_control=ErrorControlConfig(
-                trip_m=self.run.error_trip_m, max_halvings=self.run.error_max_halvings
+                trip_m=self.run.error_trip_m,
+                max_halvings=self.run.error_max_halvings,
+                stall_halvings=self.run.error_stall_halvings,
             )
             if self.run.error_control
             else None,

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from screwbench.cell.error_control import MAX_HALVINGS, TRIP_M
+from screwbench.cell.error_control import MAX_HALVINGS, STALL_HALVINGS, TRIP_M
 from screwbench.errors import ConfigError
 from screwbench.units import check_bounds, param, to_file
 
@@ -132,7 +132,9 @@ class RunConfig:
     that) is stepped again from its start at half the step, up to `error_max_halvings` times
     (`cell.error_control`); the level is kept for the periods after and relaxed when they
     stay within the trip. A numerical device: off, a pressed peg that a contact lets go of can
-    land tens of micrometres into a wall.
+    land tens of micrometres into a wall. While the peg stalls against the push (the jam's
+    condition for 0.25 s) its periods start at `error_stall_halvings` at least (3: 62.5 us),
+    so that a jam is decided at a converged step (`cell.error_control`; 0: off).
     """
 
     depth_m: float = param(30.0, "mm", gt=0, le=MAX_DEPTH_MM)
@@ -149,6 +151,7 @@ class RunConfig:
     # no looser than the validity limit it also is (`sim.validity.PENETRATION_LIMIT_M`)
     error_trip_m: float = param(1e6 * TRIP_M, "um", gt=0, le=1e6 * TRIP_M)
     error_max_halvings: int = param(MAX_HALVINGS, ge=1, le=6)
+    error_stall_halvings: int = param(STALL_HALVINGS, ge=0, le=6)
 
     def validate(self, prefix: str = "run") -> None:
         """Raise `ConfigError` naming the first invalid field."""

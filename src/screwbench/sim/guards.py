@@ -5,7 +5,8 @@
 - `JointLimits`: a set-point outside the joint limits ("aborted");
 - protective stop: a wrench component at the sensor's range (the reader's `saturated` flag);
 - `JamWatch`: no depth progress for `jam_time_s` (slower than `jam_speed_fraction` of v_a)
-  while F_z holds near F_ref ("jammed").
+  while F_z holds near F_ref ("jammed"); the same for `STALL_TIME_S` is a stall, which the
+  step's error control steps finer (`cell.error_control.ErrorControl.hold`).
 """
 
 from __future__ import annotations
@@ -53,9 +54,13 @@ class JointLimits:
         return ""
 
 
+STALL_TIME_S = 0.25  # an eighth of the default jam time: the rest of a jam is decided finer (chosen)
+
+
 class JamWatch:
     """A peg is jammed when it has advanced less than `jam_speed_fraction` v_a `jam_time_s`
-    over the last `jam_time_s` while F_z is beyond 0.9 F_ref,z."""
+    over the last `jam_time_s` while F_z is beyond 0.9 F_ref,z; it is stalling when the same
+    holds over the last `STALL_TIME_S` (at most `jam_time_s`)."""
 
     def __init__(
         self,
@@ -70,6 +75,9 @@ class JamWatch:
         self.rows = max(1, int(round(jam_time_s / period_s)))
         self.progress_mm = 1e3 * jam_speed_fraction * speed_m_s * jam_time_s
         self.fz_limit_n = 0.9 * fz_ref_n
+        stall_s = min(STALL_TIME_S, jam_time_s)
+        self.stall_rows = max(1, int(round(stall_s / period_s)))
+        self.stall_progress_mm = 1e3 * jam_speed_fraction * speed_m_s * stall_s
 
     def reason(self, k: int, depth_mm: np.ndarray, fz_n: float) -> str:
         """Why period `k` (depths so far in `depth_mm`) is a jam ("" if it is not)."""
@@ -83,3 +91,12 @@ class JamWatch:
                 f"with F_z = {fz_n:.1f} N"
             )
         return ""
+
+    def stalling(self, k: int, depth_mm: np.ndarray, fz_n: float) -> bool:
+        """Whether the peg at period `k` is stalling (the class docstring)."""
+        rows = self.stall_rows
+        return (
+            k >= rows
+            and fz_n <= self.fz_limit_n
+            and depth_mm[k] - depth_mm[k - rows] < self.stall_progress_mm
+        )

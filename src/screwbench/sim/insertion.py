@@ -165,6 +165,7 @@ class _Loop:
         stepper, target = self.stepper, limits.target_depth_m
         reader, sensor_raw, R_site = self.reader, stepper.sensor_raw, stepper.R_site
         read, advance, jam = reader.read_floats, stepper.advance, self.jam
+        hold = stepper.error_control.hold if stepper.error_control is not None else None
         depths = table[:, DEPTH]
         # Persistent views into MjData (MuJoCo never reallocates them): attribute lookups cost
         # about a microsecond each.
@@ -208,6 +209,8 @@ class _Loop:
                 return "inserted", f"reached {target * 1e3:g} mm"
             if reason := jam.reason(k, depths, wrench[2]):
                 return self._stalled(depth, reason)
+            if hold is not None:  # a stall is stepped finer (`ErrorControl.hold`)
+                hold(jam.stalling(k, depths, wrench[2]))
             if progress is not None and k % 250 == 0:
                 progress(max(0.0, (depth - self.start_depth) / (target - self.start_depth)))
         reason = f"time limit: {self.max_time:.0f} s without reaching {target * 1e3:g} mm"

@@ -175,6 +175,7 @@ class Refinement(_Record):
         default=None, metadata={"load": lambda v: tuple(as_float(x, "depth range") for x in v)}
     )
     unresolved_periods: int = 0
+    stalled_periods: int = 0
 
     @classmethod
     def from_json_dict(cls, data: JsonMapping) -> Refinement:
