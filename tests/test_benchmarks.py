@@ -61,7 +61,7 @@ REPORTS: dict[str, list[str]] = {
     ],
     "error_control": [
         r"^== tight$",
-        r"^  before \(0\.5 ms, 0\.125 in the mouth, no control\): wall",
+        r"^  before \(0\.5 ms, 0\.125 in the mouth, no control, no noslip\): wall",
         r"^  default \(error control, 0\.5 ms\): wall",
         r"^  reference 0\.125 ms: wall [0-9.]+ s, [0-9.]+ M MuJoCo steps",
         r"^    r/h 1: \d/1 valid, statuses differing from the reference",

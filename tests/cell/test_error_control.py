@@ -83,6 +83,51 @@ def test_the_level_a_period_needed_is_kept_and_relaxed_after_calm_periods():
     assert control.unresolved == 0
 
 
+def test_a_stall_holds_the_level_at_the_stall_step_until_it_ends():
+    control = ErrorControl(
+        config=ErrorControlConfig(max_halvings=5, relax_periods=2, stall_halvings=3)
+    )
+    control.hold(True)  # the loop saw a stall: the next period starts at 3 halvings
+    assert control.level == 3
+    for _ in range(5):  # calm periods do not relax it while the stall lasts
+        control.after_period(control.level, 0.0, _calm_data(), tripped=False)
+        control.hold(True)
+    assert control.level == 3 and control.stalled == 6
+    control.after_period(4, 0.004, _calm_data(), tripped=True)  # a trip still goes finer
+    assert control.level == 4
+    control.hold(False)  # the stall ended: relaxed as after any refinement
+    levels = []
+    for _ in range(8):
+        control.after_period(control.level, 0.0, _calm_data(), tripped=False)
+        control.hold(False)
+        levels.append(control.level)
+    assert levels == [4, 3, 3, 2, 2, 1, 1, 0]
+    assert control.summary()["stalled_periods"] == 6
+    off = ErrorControl(config=ErrorControlConfig(stall_halvings=0))
+    off.hold(True)
+    assert off.level == 0  # (0: a stall is stepped as any other period)
+
+
+def test_a_stall_is_the_jams_condition_over_a_shorter_time():
+    from screwbench.sim.guards import STALL_TIME_S, JamWatch
+
+    period, speed = 0.012, 1e-3
+    watch = JamWatch(
+        jam_time_s=2.0, jam_speed_fraction=0.1, speed_m_s=speed, period_s=period, fz_ref_n=-100
+    )
+    rows = round(STALL_TIME_S / period)
+    held = np.full(400, 5.0)  # mm: the peg does not move
+    moving = 5.0 + 1e3 * speed * period * np.arange(400)  # at v_a
+    creeping = 5.0 + 0.05 * 1e3 * speed * period * np.arange(400)  # at 5 % of v_a
+    assert not watch.stalling(rows - 1, held, -101.0)  # not yet a stall's time
+    assert watch.stalling(rows, held, -101.0) and watch.stalling(rows, creeping, -101.0)
+    assert not watch.stalling(rows, moving, -101.0)
+    assert not watch.stalling(rows, held, -80.0)  # the push not at its reference
+    # a stall first, a jam only after the jam's time
+    assert watch.reason(rows, held, -101.0) == ""
+    assert watch.reason(round(2.0 / period), held, -101.0)
+
+
 CENTRED = [
     "misalignment.draw_tilt_deg=null",
     "misalignment.draw_offset_mm=null",

@@ -1,5 +1,5 @@
 """Runs outside the model's validity say so: refused (unstable loop), invalid (penetration
-beyond the converged contact's 2 um anywhere, no contact in the window) or warned (loop gain
+beyond the converged contact's 3.5 um anywhere, no contact in the window) or warned (loop gain
 >= 1); and comparisons never form R'_Fz from an invalid run."""
 
 from __future__ import annotations
@@ -21,6 +21,7 @@ from screwbench.sim.validity import (
     contact_threshold_n,
     insertion_validity,
     passed_through,
+    penetration_limit_m,
 )
 from screwbench.studies.random_sweep import success_rates
 
@@ -84,14 +85,14 @@ def _insertion(tree: dict) -> InsertionSummary:
 
 def test_penetration_beyond_the_converged_contact_is_invalid_in_the_window_and_outside():
     base = {"mean_abs_force_window_n": 10.0, "window_samples": 500, "loop_gain_max": 0.2}
-    # The limit is the converged contact's 2 um at any clearance, 1 um or 20 um.
+    # The limit is the converged contact's 3.5 um at any clearance, 1 um or 20 um.
     for clearance_m in (1e-6, 20e-6):
-        inside = {**base, "max_penetration_mm": 2.5e-3, "max_penetration_window_mm": 2.5e-3}
+        inside = {**base, "max_penetration_mm": 4e-3, "max_penetration_window_mm": 4e-3}
         warnings, invalid = insertion_validity(
             _insertion(inside), radial_clearance_m=clearance_m, force_noise_std_n=0
         )
         assert invalid == [
-            "penetration 2.5 um in the window > 2 um (the converged contact's limit, "
+            "penetration 4 um in the window > 3.5 um (the converged contact's limit, "
             "docs/contact_model.md)"
         ]
         assert not warnings
@@ -164,7 +165,7 @@ def test_a_penetration_deeper_than_the_converged_contact_is_not_a_result():
     )
     assert len(invalid) == 1 and invalid[0].startswith(PASS_THROUGH) and "0.60 mm" in invalid[0]
     assert passed_through(invalid)
-    # The limit is the converged contact's 2 um whatever the clearance: 7.6 um outside the
+    # The limit is the converged contact's 3.5 um whatever the clearance: 7.6 um outside the
     # window at a 10 um radial clearance (a stall a finer step inserts, issue 36) is not a
     # result, and no warning says the window was not affected.
     for clearance_m in (10e-6, 20e-6, 200e-6):
@@ -173,7 +174,7 @@ def test_a_penetration_deeper_than_the_converged_contact_is_not_a_result():
             _insertion(stall), radial_clearance_m=clearance_m, force_noise_std_n=0
         )
         assert passed_through(invalid) and not warnings
-    within = {**deep, "max_penetration_mm": 0.0019}
+    within = {**deep, "max_penetration_mm": 0.0034}
     assert insertion_validity(
         _insertion(within), radial_clearance_m=10e-6, force_noise_std_n=0
     ) == ([], [])
@@ -224,7 +225,8 @@ def test_a_chamfer_crossing_that_passes_through_is_said_and_the_error_control_re
     assert passed_through(coarse.invalid_reasons) and not coarse.is_valid
     assert "run.error_control" in " ".join(coarse.invalid_reasons)
     controlled = _jam_draw()
-    assert not passed_through(controlled.invalid_reasons) and controlled.max_penetration_mm <= 0.002
+    assert not passed_through(controlled.invalid_reasons) and controlled.is_valid
+    assert controlled.max_penetration_mm <= 1e3 * penetration_limit_m()
     assert controlled.refinement.refined_periods > 0
     assert controlled.refinement.unresolved_periods == 0
     lo, hi = controlled.refinement.refined_depth_range_mm
@@ -275,3 +277,15 @@ def test_without_sticking_friction_a_finer_step_creeps_through_the_jam():
     assert crept.status == "inserted"
     held = _robustness_draw("linear_00029", "cell.contact.noslip_iterations=0")
     assert held.status == "jammed"
+
+
+def test_a_wedge_the_coarse_step_holds_is_let_go_as_at_a_finer_step():
+    # (about 4 s) Draw 7 at r/h 1 (6.75 um radial, mu 0.24, 1.7 mm/s, tilt 0.27 deg): the
+    # wedge at 4 mm holds the peg at the 0.5 ms step and lets it go at a uniform 0.25, 0.125
+    # and 0.0625 ms. Stepped at 62.5 us while it stalls (`run.error_stall_halvings`), the peg
+    # goes in as at the finer steps.
+    held = _robustness_draw("screw_1_00007", "run.error_stall_halvings=0")
+    assert held.status == "jammed" and held.depth_reached_mm < 6
+    decided = _robustness_draw("screw_1_00007")
+    assert decided.status == "inserted" and decided.is_valid
+    assert decided.refinement.stalled_periods > 0

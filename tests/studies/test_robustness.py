@@ -51,7 +51,7 @@ def test_the_analysis_pairs_each_screw_run_with_its_own_linear_run():
         _row("linear", 2, -10.0, azimuth=200, valid=False, invalid_reasons=["no contact ..."]),
         _row("screw_1", 2, -1.0, azimuth=200),  # its linear run is invalid: left out
         _row("screw_2", 0, -4.0, status="aborted", reason="MuJoCo warning: nan"),
-        _row("screw_2", 1, -4.0, pen_mm=3e-3),
+        _row("screw_2", 1, -4.0, pen_mm=4e-3),
     ]
     report = analyse(rows)
     r = report.ratio["screw_1"]
@@ -79,7 +79,7 @@ def test_robustness_over_200_draws(tmp_path):
     for r in result.rows:  # an abort is a protective stop (the driven screw's M_z), no other
         if r["status"] == "aborted":
             assert "protective stop" in r["reason"], r["name"]
-    assert report.over_limit_window == 0 and report.max_penetration_window_um < 2.0
+    assert report.over_limit_window == 0 and report.max_penetration_window_um < 3.5
     a = load_scenario(TABLE5).cell.friction_anisotropy
     for variant in ("screw_1", "screw_2"):
         ratio = report.ratio[variant]

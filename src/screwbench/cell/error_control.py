@@ -17,11 +17,17 @@ the trip. The decisions depend only on the state: the same inputs give bit-ident
 results.
 
 The trip derives from the converged contact, not from the clearance: the Hertz contact of a
-30 mm peg on the bore's wall settles at 0.6-1.0 um under the loads of a run (measured: 0.73
-um at 100 N, 1.03 um at 300 N, `cell.probe.side_load_penetration`), so a contact deeper than
-`TRIP_M` (2 um) is one the step did not resolve. It is also the validity limit
-(`sim.validity.PENETRATION_LIMIT_M`): one number. A period still deeper at the end of its
-finest step is kept and counted (`unresolved`): the run's validity says so.
+30 mm peg on the bore's wall settles at 0.6-1.0 um under the loads of a sliding run (measured:
+0.73 um at 100 N and 1.03 um at 300 N of side load spread over its contact points,
+`cell.probe.side_load_penetration`), so a contact deeper than `TRIP_M` (2 um) is likely one
+the step did not resolve, and the period is stepped finer. A wedge carries more on one point:
+a peg stalled against the 100 N push holds 106-114 N on a contact 2.0 um deep at 62.5 us (its
+equilibrium F / k_n at the 58 N/um Hertz stiffness, robustness draw 69; docs/robustness.md).
+What no step can resolve is the limit, `LIMIT_M`: the converged contact's equilibrium under
+200 N on one point (3.4 um at 58 N/um; chosen above the 165 N sensor range and the wedges'
+measured loads). It is the validity limit (`sim.validity.PENETRATION_LIMIT_M`). A period still
+deeper than it at the end of its finest step is kept and counted (`unresolved`): the run's
+validity says so.
 
 A stall is the other place where the step decides the outcome. A peg held still against the
 push for the jam watch's time is "jammed"; whether it stays held is the friction's (which
@@ -46,6 +52,7 @@ from dataclasses import dataclass, field
 import mujoco
 
 TRIP_M = 2e-6  # about twice the converged contact's penetration at 300 N (module docstring)
+LIMIT_M = 3.5e-6  # the converged contact's equilibrium under 200 N on one point (docstring)
 # 0.5 ms -> 15.6 us; at 3 halvings (0.0625 ms) 3 of 600 robustness runs kept periods 2.3-2.5 um
 # deep, each resolved at 5 (1.7-1.8 um; docs/robustness.md)
 MAX_HALVINGS = 5
@@ -63,6 +70,7 @@ class ErrorControlConfig:
 
     Attributes:
         trip_m: a contact deeper than this at a chunk's end refines the period.
+        limit_m: a period deeper than this at its finest step is unresolved.
         max_halvings: how many times the step may be halved.
         relax_periods: periods in a row within the trip before the step is doubled again.
         stall_halvings: the level a stalled peg's periods start at, at least (`hold`; 0:
@@ -70,6 +78,7 @@ class ErrorControlConfig:
     """
 
     trip_m: float = TRIP_M
+    limit_m: float = LIMIT_M
     max_halvings: int = MAX_HALVINGS
     relax_periods: int = RELAX_PERIODS
     stall_halvings: int = STALL_HALVINGS
@@ -86,7 +95,7 @@ class ErrorControl:
             finer level after a trip (the hysteresis) included.
         tripped: periods that tripped and were stepped again at a finer step.
         depths_mm: the tip's depth at the end of each period that tripped.
-        unresolved: periods still deeper than the trip at the finest step.
+        unresolved: periods still deeper than the limit at the finest step.
         stalled: periods stepped while the peg stalled (`hold`).
     """
 
@@ -109,10 +118,7 @@ class ErrorControl:
 
     def too_deep(self, data: mujoco.MjData) -> bool:
         """Whether a contact of `data` is deeper than the trip."""
-        if not data.ncon:
-            return False
-        contact = data.contact
-        return bool((contact.includemargin - contact.dist).max() > self.config.trip_m)
+        return _deeper(data, self.config.trip_m)
 
     def hold(self, stalled: bool) -> None:
         """Whether the peg is stalling (the insertion loop's `JamWatch.stalling`): its next
@@ -134,7 +140,7 @@ class ErrorControl:
         if tripped:
             self.tripped += 1
             self.depths_mm.append(1e3 * depth_m)
-        unresolved = level == self.max_halvings and self.too_deep(data)
+        unresolved = level == self.max_halvings and _deeper(data, self.config.limit_m)
         self.unresolved += unresolved
         if level > self.level or unresolved:  # (an unresolved period is not a calm one)
             self.level, self._calm = level, 0
@@ -154,3 +160,11 @@ class ErrorControl:
             "unresolved_periods": self.unresolved,
             "stalled_periods": self.stalled,
         }
+
+
+def _deeper(data: mujoco.MjData, depth_m: float) -> bool:
+    """Whether a contact of `data` is deeper than `depth_m`."""
+    if not data.ncon:
+        return False
+    contact = data.contact
+    return bool((contact.includemargin - contact.dist).max() > depth_m)

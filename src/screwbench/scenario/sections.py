@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from screwbench.cell.error_control import MAX_HALVINGS, STALL_HALVINGS, TRIP_M
+from screwbench.cell.error_control import LIMIT_M, MAX_HALVINGS, STALL_HALVINGS, TRIP_M
 from screwbench.errors import ConfigError
 from screwbench.units import check_bounds, param, to_file
 
@@ -128,8 +128,8 @@ class RunConfig:
     before the next are evaluated (`cell.reach`); a run is bit-identical with it off (every
     staged pair evaluated every step), only slower. A check, not a physical setting.
     `error_control`: a control period that leaves a contact deeper than `error_trip_um` (2 um,
-    about twice the converged contact's penetration at 300 N, and the validity limit: at most
-    that) is stepped again from its start at half the step, up to `error_max_halvings` times
+    about twice the converged contact's penetration at 300 N of side load; at most the validity
+    limit, 3.5 um) is stepped again from its start at half the step, up to `error_max_halvings` times
     (`cell.error_control`); the level is kept for the periods after and relaxed when they
     stay within the trip. A numerical device: off, a pressed peg that a contact lets go of can
     land tens of micrometres into a wall. While the peg stalls against the push (the jam's
@@ -149,7 +149,7 @@ class RunConfig:
     prune_pairs: bool = True
     error_control: bool = True
     # no looser than the validity limit it also is (`sim.validity.PENETRATION_LIMIT_M`)
-    error_trip_m: float = param(1e6 * TRIP_M, "um", gt=0, le=1e6 * TRIP_M)
+    error_trip_m: float = param(1e6 * TRIP_M, "um", gt=0, le=1e6 * LIMIT_M)
     error_max_halvings: int = param(MAX_HALVINGS, ge=1, le=6)
     error_stall_halvings: int = param(STALL_HALVINGS, ge=0, le=6)
 

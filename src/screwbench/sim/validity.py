@@ -4,11 +4,12 @@
   monotone for eigenvalues below 1, oscillating from 1, unstable from 2. At >= 1 the run is
   valid with a warning; at >= 2 it is refused before anything is simulated (`check_loop_gain`).
 - Penetration: the contact model is built for micrometre penetration (docs/contact_model.md):
-  the Hertz contact of the peg on a wall settles at 0.6-1.0 um under a run's loads (below 1 um
-  at 100 N). The limit derives from that converged contact, not from the clearance:
-  `PENETRATION_LIMIT_M` (2 um), the trip of the step's error control (`cell.error_control`).
-  A run whose contact went deeper anywhere, or whose error control could not bring a period
-  within the trip at its finest step, did not resolve its contact: the run is invalid and its
+  the Hertz contact of the peg on a wall settles at 0.6-1.0 um under a sliding run's loads, at
+  2 um under the 110 N a wedge's point carries (F / k_n at 58 N/um). The limit derives from that
+  converged contact, not from the clearance: `PENETRATION_LIMIT_M` (3.5 um), its equilibrium
+  under 200 N on one point (`cell.error_control.LIMIT_M`; the step's error control refines
+  from 2 um). A run whose contact went deeper anywhere, or whose error control could not bring
+  a period within it at its finest step, did not resolve its contact: the run is invalid and its
   outcome (jammed, inserted, stopped) is not a result, in the window or not (measured at a
   uniform 0.5 ms step: 20-676 um in 44 of the jam study's 450 runs, a sliding contact lifting
   for a step and the pressed peg landing deep; at a tight fit, a stall at 7.6 um that a finer
@@ -34,13 +35,13 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 
-from screwbench.cell.error_control import TRIP_M
+from screwbench.cell.error_control import LIMIT_M
 from screwbench.errors import ConfigError
 from screwbench.sim.summary import InsertionSummary
 
 LOOP_GAIN_WARN = 1.0
 LOOP_GAIN_REFUSE = 2.0
-PENETRATION_LIMIT_M = TRIP_M  # 2 um: the step's error control's trip, one number
+PENETRATION_LIMIT_M = LIMIT_M  # 3.5 um: what the step's error control cannot resolve
 CONTACT_FLOOR_N = 0.05
 _CHI3_MEAN, _CHI3_SD = 2.0 * math.sqrt(2.0 / math.pi), math.sqrt(3.0 - 8.0 / math.pi)
 _CHI3_999 = 4.0331  # 99.9 % point of the chi distribution with 3 degrees of freedom
@@ -68,7 +69,7 @@ def check_loop_gain(gain_max: float, speed_mm_s: float, step: str) -> None:
 
 
 def penetration_limit_m() -> float:
-    """The deepest penetration a valid run may have anywhere: 2 um, from the converged contact
+    """The deepest penetration a valid run may have anywhere: 3.5 um, from the converged contact
     (module docstring); the clearance does not set it."""
     return PENETRATION_LIMIT_M
 

@@ -233,8 +233,9 @@ def format_report(report: RobustnessReport) -> str:
     lines.append(f"  aborted from numerical causes: {report.numerical_aborts}")
     lines.append(
         f"  max penetration: {report.max_penetration_window_um:.2f} um in the window, "
-        f"{report.max_penetration_um:.2f} um anywhere; over the limit (2 um, the error "
-        f"control's trip): {report.over_limit_window} runs in the window, "
+        f"{report.max_penetration_um:.2f} um anywhere; over the limit "
+        f"({1e6 * penetration_limit_m():g} um, the converged contact's): "
+        f"{report.over_limit_window} runs in the window, "
         f"{report.over_limit_anywhere} anywhere"
     )
     for variant, r in report.ratio.items():
