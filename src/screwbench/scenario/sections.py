@@ -128,10 +128,10 @@ class RunConfig:
     before the next are evaluated (`cell.reach`); a run is bit-identical with it off (every
     staged pair evaluated every step), only slower. A check, not a physical setting.
     `error_control`: a control period that leaves a contact deeper than `error_trip_um` (2 um,
-    about twice the converged contact's penetration at 300 N of side load; at most the validity
-    limit, 3.5 um) is stepped again from its start at half the step, up to `error_max_halvings` times
-    (`cell.error_control`); the level is kept for the periods after and relaxed when they
-    stay within the trip. A numerical device: off, a pressed peg that a contact lets go of can
+    about twice the converged contact's penetration at 300 N of side load; at most the
+    validity limit, 3.5 um) is stepped again from its start at half the step, up to
+    `error_max_halvings` times (`cell.error_control`); the level is kept for the periods after
+    and relaxed when they stay within the trip. A numerical device: off, a pressed peg that a contact lets go of can
     land tens of micrometres into a wall. While the peg stalls against the push (the jam's
     condition for 0.25 s) its periods start at `error_stall_halvings` at least (3: 62.5 us),
     so that a jam is decided at a converged step (`cell.error_control`; 0: off).

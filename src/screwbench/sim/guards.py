@@ -54,7 +54,7 @@ class JointLimits:
         return ""
 
 
-STALL_TIME_S = 0.25  # an eighth of the default jam time: the rest of a jam is decided finer (chosen)
+STALL_TIME_S = 0.25  # an eighth of the default jam time: the rest is decided finer (chosen)
 
 
 class JamWatch:
