@@ -131,8 +131,8 @@ class RunConfig:
     about twice the converged contact's penetration at 300 N of side load; at most the
     validity limit, 3.5 um) is stepped again from its start at half the step, up to
     `error_max_halvings` times (`cell.error_control`); the level is kept for the periods after
-    and relaxed when they stay within the trip. A numerical device: off, a pressed peg that a contact lets go of can
-    land tens of micrometres into a wall. While the peg stalls against the push (the jam's
+    and relaxed when they stay within the trip. A numerical device: off, a pressed peg that a
+    contact lets go of can land tens of micrometres into a wall. While the peg stalls against the push (the jam's
     condition for 0.25 s) its periods start at `error_stall_halvings` at least (3: 62.5 us),
     so that a jam is decided at a converged step (`cell.error_control`; 0: off).
     """
