@@ -132,9 +132,10 @@ class RunConfig:
     validity limit, 3.5 um) is stepped again from its start at half the step, up to
     `error_max_halvings` times (`cell.error_control`); the level is kept for the periods after
     and relaxed when they stay within the trip. A numerical device: off, a pressed peg that a
-    contact lets go of can land tens of micrometres into a wall. While the peg stalls against the push (the jam's
-    condition for 0.25 s) its periods start at `error_stall_halvings` at least (3: 62.5 us),
-    so that a jam is decided at a converged step (`cell.error_control`; 0: off).
+    contact lets go of can land tens of micrometres into a wall. While the peg stalls against
+    the push (the jam's condition for 0.25 s) its periods start at `error_stall_halvings` at
+    least (3: 62.5 us), so that a jam is decided at a converged step (`cell.error_control`;
+    0: off).
     """
 
     depth_m: float = param(30.0, "mm", gt=0, le=MAX_DEPTH_MM)
