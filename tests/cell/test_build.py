@@ -11,6 +11,7 @@ import pytest
 
 from conftest import cached_cell
 from screwbench import CellConfig, ConfigError, SensorConfig, build_cell
+from screwbench.cell.error_control import TRIP_M
 from screwbench.cell.probe import radial_clearance_m, side_load_penetration
 from screwbench.cell.run_state import RunState
 from screwbench.robots import ROBOT_NAMES
@@ -51,7 +52,9 @@ def test_peg_beyond_the_clearance_is_in_contact(irb_cell):
 @pytest.mark.parametrize("load_n", [10.0, 100.0])
 def test_side_load_penetration_stays_below_the_validity_limit(irb_cell, load_n):
     result = side_load_penetration(irb_cell, load_n)
-    assert result.max_penetration_m < penetration_limit_m()  # 2 um
+    # a side load spread over the wall's contact points stays within the error control's
+    # trip (2 um), below the validity limit (a wedge's single point at 200 N: 3.5 um)
+    assert result.max_penetration_m < TRIP_M < penetration_limit_m()
     # The wall carries the load less what the arm takes for pushing the tip through the
     # clearance: between the tip's lateral stiffness with its tilt free (1 / C_xx) and with
     # its tilt held (K_xx), both from the cell's K_tcp, times the 20 um.

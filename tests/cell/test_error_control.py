@@ -54,7 +54,7 @@ def test_a_tight_fit_is_valid_under_error_control_and_its_decisions_are_determin
     np.testing.assert_array_equal(a.table, b.table)  # the same inputs, the same decisions
 
 
-def test_where_nothing_trips_the_run_is_the_run_without_error_control_bit_for_bit():
+def test_where_nothing_trips_nor_stalls_the_run_is_the_run_without_error_control_bit_for_bit():
     # (about 3 s) A Table 5 draw: its contacts stay at 0.7 um, under the 2 um trip.
     short = ["run.depth_mm=6", "run.window_mm=[4,6]"]
     on, off = _run(short), _run([*short, OFF])
@@ -106,6 +106,30 @@ def test_a_stall_holds_the_level_at_the_stall_step_until_it_ends():
     off = ErrorControl(config=ErrorControlConfig(stall_halvings=0))
     off.hold(True)
     assert off.level == 0  # (0: a stall is stepped as any other period)
+    clamped = ErrorControl(config=ErrorControlConfig(max_halvings=2, stall_halvings=3))
+    clamped.hold(True)
+    assert clamped.level == 2  # (never finer than the finest step)
+
+
+def _contact_data(depth_m: float):
+    return SimpleNamespace(
+        ncon=1, contact=SimpleNamespace(includemargin=np.zeros(1), dist=np.array([-depth_m]))
+    )
+
+
+def test_a_finest_period_between_the_trip_and_the_limit_is_neither_calm_nor_unresolved():
+    # A wedge's contact at 110 N sits 2.0 um deep at every step (its F / k_n): at the finest
+    # step it is the converged contact, so not unresolved; but it is deeper than the trip, so
+    # the step is not coarsened after it.
+    control = ErrorControl(config=ErrorControlConfig(max_halvings=3, relax_periods=2))
+    for _ in range(5):
+        control.after_period(3, 0.005, _contact_data(2.5e-6), tripped=False)
+    assert control.level == 3 and control.unresolved == 0
+    control.after_period(3, 0.005, _contact_data(4e-6), tripped=False)
+    assert control.unresolved == 1  # beyond the limit at the finest step
+    for _ in range(2):
+        control.after_period(3, 0.005, _contact_data(1e-6), tripped=False)
+    assert control.level == 2  # within the trip: relaxed
 
 
 def test_a_stall_is_the_jams_condition_over_a_shorter_time():

@@ -289,3 +289,4 @@ def test_a_wedge_the_coarse_step_holds_is_let_go_as_at_a_finer_step():
     decided = _robustness_draw("screw_1_00007")
     assert decided.status == "inserted" and decided.is_valid
     assert decided.refinement.stalled_periods > 0
+    assert sum(decided.refinement.periods_by_halvings[3:]) >= decided.refinement.stalled_periods

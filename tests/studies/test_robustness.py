@@ -65,13 +65,10 @@ def test_the_analysis_pairs_each_screw_run_with_its_own_linear_run():
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(
-    strict=True,
-    reason="at dt 0.5 ms 87 of the 600 runs pass through a wall (tight clearance, high mu, fast "
-    "v_a), 3 of them in the window, and too few screw draws stay valid; dt 0.25 ms resolved 16 "
-    "of 16 re-run (docs/robustness.md)",
-)
 def test_robustness_over_200_draws(tmp_path):
+    # (about 7 min on 2 cores) An xfail until issue 36: 87 of the 600 runs passed through a
+    # wall at the 0.5 ms step; with the step's error control, friction that sticks and stalls
+    # decided at 62.5 us none does (docs/robustness.md).
     result = run_sweep_file(SWEEP, tmp_path / "robustness", samples=200)
     report = analyse(result.rows)
     assert report.draws == 200 and report.runs == 600

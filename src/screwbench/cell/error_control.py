@@ -24,10 +24,10 @@ the step did not resolve, and the period is stepped finer. A wedge carries more 
 a peg stalled against the 100 N push holds 106-114 N on a contact 2.0 um deep at 62.5 us (its
 equilibrium F / k_n at the 58 N/um Hertz stiffness, robustness draw 69; docs/robustness.md).
 What no step can resolve is the limit, `LIMIT_M`: the converged contact's equilibrium under
-200 N on one point (3.4 um at 58 N/um; chosen above the 165 N sensor range and the wedges'
-measured loads). It is the validity limit (`sim.validity.PENETRATION_LIMIT_M`). A period still
-deeper than it at the end of its finest step is kept and counted (`unresolved`): the run's
-validity says so.
+200 N on one point (3.45 um at 58 N/um, rounded to 3.5; chosen above the 165 N sensor range
+and the wedges' measured loads). It is the validity limit (`sim.validity.PENETRATION_LIMIT_M`).
+A period still deeper than it at the end of its finest step is kept and counted
+(`unresolved`): the run's validity says so.
 
 A stall is the other place where the step decides the outcome. A peg held still against the
 push for the jam watch's time is "jammed"; whether it stays held is the friction's (which
@@ -54,7 +54,8 @@ import mujoco
 TRIP_M = 2e-6  # about twice the converged contact's penetration at 300 N (module docstring)
 LIMIT_M = 3.5e-6  # the converged contact's equilibrium under 200 N on one point (docstring)
 # 0.5 ms -> 15.6 us; at 3 halvings (0.0625 ms) 3 of 600 robustness runs kept periods 2.3-2.5 um
-# deep, each resolved at 5 (1.7-1.8 um; docs/robustness.md)
+# deep, each resolved at 5 (1.7-1.8 um; docs/robustness.md; measured against the 2 um limit of
+# then, which is now the trip)
 MAX_HALVINGS = 5
 RELAX_PERIODS = 8  # periods within the trip before the step is doubled again (chosen)
 # A stalled peg's periods at 62.5 us at least (chosen: the coarsest level at which the stalls of
@@ -96,7 +97,7 @@ class ErrorControl:
         tripped: periods that tripped and were stepped again at a finer step.
         depths_mm: the tip's depth at the end of each period that tripped.
         unresolved: periods still deeper than the limit at the finest step.
-        stalled: periods stepped while the peg stalled (`hold`).
+        stalled: periods the insertion loop saw stalling (`hold`).
     """
 
     config: ErrorControlConfig = field(default_factory=ErrorControlConfig)
@@ -121,15 +122,17 @@ class ErrorControl:
         return _deeper(data, self.config.trip_m)
 
     def hold(self, stalled: bool) -> None:
-        """Whether the peg is stalling (the insertion loop's `JamWatch.stalling`): its next
-        periods start at `stall_halvings` at least while it is."""
-        if stalled:
-            self._floor = min(self.config.stall_halvings, self.max_halvings)
-            self.stalled += 1
-            if self.level < self._floor:
-                self.level, self._calm = self._floor, 0
-        else:
-            self._floor = 0
+        """Set the level's floor from the insertion loop's stall flag (`JamWatch.stalling`):
+        while `stalled`, the next periods start at min(`stall_halvings`, `max_halvings`) at
+        least and do not relax below it; `stalled` counts the periods the loop saw stalling
+        (with `stall_halvings` 0 too: a diagnostic). A changed floor restarts the count of
+        calm periods."""
+        floor = min(self.config.stall_halvings, self.max_halvings) if stalled else 0
+        self.stalled += int(stalled)
+        if floor != self._floor:
+            self._floor, self._calm = floor, 0
+        if self.level < floor:
+            self.level = floor
 
     def after_period(
         self, level: int, depth_m: float, data: mujoco.MjData, *, tripped: bool
@@ -140,9 +143,12 @@ class ErrorControl:
         if tripped:
             self.tripped += 1
             self.depths_mm.append(1e3 * depth_m)
-        unresolved = level == self.max_halvings and _deeper(data, self.config.limit_m)
+        # a period deeper than the trip at the finest step is not a calm one; deeper than the
+        # limit, it is unresolved
+        deep = level == self.max_halvings and _deeper(data, self.config.trip_m)
+        unresolved = deep and _deeper(data, self.config.limit_m)
         self.unresolved += unresolved
-        if level > self.level or unresolved:  # (an unresolved period is not a calm one)
+        if level > self.level or deep:
             self.level, self._calm = level, 0
         elif self.level > self._floor:
             self._calm += 1

@@ -149,7 +149,7 @@ class RunConfig:
     max_time_s: float | None = param(None, "s", gt=0, le=MAX_TIME_S)
     prune_pairs: bool = True
     error_control: bool = True
-    # no looser than the validity limit it also is (`sim.validity.PENETRATION_LIMIT_M`)
+    # no looser than the validity limit (`sim.validity.PENETRATION_LIMIT_M`, 3.5 um)
     error_trip_m: float = param(1e6 * TRIP_M, "um", gt=0, le=1e6 * LIMIT_M)
     error_max_halvings: int = param(MAX_HALVINGS, ge=1, le=6)
     error_stall_halvings: int = param(STALL_HALVINGS, ge=0, le=6)
@@ -162,6 +162,12 @@ class RunConfig:
             raise ConfigError(
                 f"{prefix}.window_mm",
                 f"must satisfy 0 <= lo < hi <= run.depth_mm, got {to_file(self.window_m, 'mm')}",
+            )
+        if self.error_stall_halvings > self.error_max_halvings:
+            raise ConfigError(
+                f"{prefix}.error_stall_halvings",
+                f"{self.error_stall_halvings} is more than {prefix}.error_max_halvings "
+                f"({self.error_max_halvings}): a stall is stepped at most at the finest step",
             )
 
     @property

@@ -95,7 +95,7 @@ class JamWatch:
     def stalling(self, k: int, depth_mm: np.ndarray, fz_n: float) -> bool:
         """Whether the peg at period `k` is stalling (the class docstring)."""
         rows = self.stall_rows
-        return (
+        return bool(
             k >= rows
             and fz_n <= self.fz_limit_n
             and depth_mm[k] - depth_mm[k - rows] < self.stall_progress_mm
