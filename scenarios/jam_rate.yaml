@@ -18,7 +18,7 @@ seed: 0
 # With the physical inertia at a uniform 0.5 ms step and no error control, 44 of these 450 runs
 # let the peg deeper into a wall than the clearance while it crosses the chamfer (offsets up to
 # 0.45 mm); the step's error control (run.error_control, the default) refines those periods.
-# A run whose contact still went deeper than 2 um is reported not valid and left out of the
+# A run whose contact still went deeper than the 3.5 um validity limit is reported not valid and left out of the
 # success rates (`sim.validity`).
 set: ["controller.stiffness=[0.006,0.006,0.01,0.03,0.03,0.003]"]
 strategies:

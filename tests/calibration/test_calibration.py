@@ -356,7 +356,7 @@ def test_hidden_sets_are_recovered_and_a_held_out_setting_predicted(tmp_path):
 
 def test_a_fit_whose_runs_are_outside_the_models_validity_says_so(tmp_path):
     """At a 2 ms step without the step's error control the fit's runs press 20-27 um into a
-    20 um clearance's wall (the penetration limit is 2 um, `sim.validity`): the result,
+    20 um clearance's wall (the penetration limit is 3.5 um, `sim.validity`): the result,
     calibration.json, calibrated.yaml and calibration.html say the fitted values' runs are
     outside the model's validity."""
     log = _log(tmp_path, [*SHORT, "controller.strategy=linear"], seed=3)

@@ -117,19 +117,21 @@ def _contact_data(depth_m: float):
     )
 
 
-def test_a_finest_period_between_the_trip_and_the_limit_is_neither_calm_nor_unresolved():
+def test_a_finest_period_between_the_trip_and_the_limit_is_the_converged_contact():
     # A wedge's contact at 110 N sits 2.0 um deep at every step (its F / k_n): at the finest
-    # step it is the converged contact, so not unresolved; but it is deeper than the trip, so
-    # the step is not coarsened after it.
+    # step a period within the limit is calm (no step resolves it further) and not
+    # unresolved; beyond the limit it is unresolved and holds the finest step.
     control = ErrorControl(config=ErrorControlConfig(max_halvings=3, relax_periods=2))
-    for _ in range(5):
-        control.after_period(3, 0.005, _contact_data(2.5e-6), tripped=False)
-    assert control.level == 3 and control.unresolved == 0
+    control.after_period(3, 0.005, _contact_data(2.5e-6), tripped=True)
+    control.after_period(3, 0.005, _contact_data(2.5e-6), tripped=False)
+    assert control.level == 3
+    control.after_period(3, 0.005, _contact_data(2.5e-6), tripped=False)
+    assert control.level == 2 and control.unresolved == 0  # two calm periods: relaxed
+    control.after_period(3, 0.005, _contact_data(4e-6), tripped=True)
+    assert control.unresolved == 1 and control.level == 3  # beyond the limit
     control.after_period(3, 0.005, _contact_data(4e-6), tripped=False)
-    assert control.unresolved == 1  # beyond the limit at the finest step
-    for _ in range(2):
-        control.after_period(3, 0.005, _contact_data(1e-6), tripped=False)
-    assert control.level == 2  # within the trip: relaxed
+    control.after_period(3, 0.005, _contact_data(4e-6), tripped=False)
+    assert control.level == 3 and control.unresolved == 3  # never calm
 
 
 def test_a_stall_is_the_jams_condition_over_a_shorter_time():

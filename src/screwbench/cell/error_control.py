@@ -13,7 +13,7 @@ with a contact deeper than `trip_m`, the period goes back to its saved start (`m
 the step, and again at half that, up to `max_halvings` times. The level a period needed is
 kept for the next ones (a wedge that chatters at the coarse step still does a period later)
 and relaxed one halving after `relax_periods` periods in a row whose contacts stayed within
-the trip. The decisions depend only on the state: the same inputs give bit-identical
+the trip (at the finest step: within the limit, below). The decisions depend only on the state: the same inputs give bit-identical
 results.
 
 The trip derives from the converged contact, not from the clearance: the Hertz contact of a
@@ -143,12 +143,13 @@ class ErrorControl:
         if tripped:
             self.tripped += 1
             self.depths_mm.append(1e3 * depth_m)
-        # a period deeper than the trip at the finest step is not a calm one; deeper than the
-        # limit, it is unresolved
-        deep = level == self.max_halvings and _deeper(data, self.config.trip_m)
-        unresolved = deep and _deeper(data, self.config.limit_m)
+        # At the finest step a contact within the limit is the converged one (a wedge's point
+        # at 110 N sits 2.0 um deep at every step): a calm period, though deeper than the trip;
+        # beyond the limit it is unresolved, and not calm. (Counting it not calm, robustness
+        # took 505 s against 430 s, the same statuses and depths: it kept stalls at 15.6 us.)
+        unresolved = level == self.max_halvings and _deeper(data, self.config.limit_m)
         self.unresolved += unresolved
-        if level > self.level or deep:
+        if level > self.level or unresolved:
             self.level, self._calm = level, 0
         elif self.level > self._floor:
             self._calm += 1

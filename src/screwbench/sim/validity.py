@@ -109,7 +109,7 @@ def outside_the_model(invalid_reasons: Sequence[str]) -> list[str]:
 
 def passed_through(invalid_reasons: Sequence[str]) -> bool:
     """Whether a run's invalid reasons say the contact passed through
-    (`pass_through_limit_um`)."""
+    (`penetration_limit_m`)."""
     return any(r.startswith(PASS_THROUGH) for r in invalid_reasons)
 
 
