@@ -48,8 +48,8 @@ SMOKE_DEPTH_MM = 2.0
 # Every run of the validation (the logs, the fits, the predictions) steps at 0.25 ms: at the
 # scenario's 0.5 ms the screw runs of these cells leave the model's validity (`sim.validity`,
 # measured: the r/h 2 logs of sets 0 and 2 press 23 and 36 um into the 20 um clearance's wall,
-# the goal's r/h 1 log 4.65 um against the 2 um limit of then, 3.5 um now); at 0.25 ms the r/h 2 logs of all three
-# sets are valid. `--step-ms` sets it.
+# the goal's r/h 1 log 4.65 um against the 2 um limit of then, 3.5 um now); at 0.25 ms the
+# r/h 2 logs of all three sets are valid. `--step-ms` sets it.
 STEP_MS = 0.25
 
 
