@@ -13,8 +13,8 @@ with a contact deeper than `trip_m`, the period goes back to its saved start (`m
 the step, and again at half that, up to `max_halvings` times. The level a period needed is
 kept for the next ones (a wedge that chatters at the coarse step still does a period later)
 and relaxed one halving after `relax_periods` periods in a row whose contacts stayed within
-the trip (at the finest step: within the limit, below). The decisions depend only on the state: the same inputs give bit-identical
-results.
+the trip (at the finest step: within the limit, below). The decisions depend only on the
+state: the same inputs give bit-identical results.
 
 The trip derives from the converged contact, not from the clearance: the Hertz contact of a
 30 mm peg on the bore's wall settles at 0.6-1.0 um under the loads of a sliding run (measured:
