@@ -145,8 +145,8 @@ class ErrorControl:
             self.depths_mm.append(1e3 * depth_m)
         # At the finest step a contact within the limit is the converged one (a wedge's point
         # at 110 N sits 2.0 um deep at every step): a calm period, though deeper than the trip;
-        # beyond the limit it is unresolved, and not calm. (Counting it not calm, robustness
-        # took 505 s against 430 s, the same statuses and depths: it kept stalls at 15.6 us.)
+        # beyond the limit it is unresolved, and not calm. (Counting it not calm changes 8 of
+        # the robustness benchmark's 600 runs by a period, its MuJoCo steps by 0.1 %.)
         unresolved = level == self.max_halvings and _deeper(data, self.config.limit_m)
         self.unresolved += unresolved
         if level > self.level or unresolved:
