@@ -161,8 +161,9 @@ def hold_creep(
     """How fast a held peg creeps: pressed on the wall with about `normal_force_n`, pushed
     along its axis with `fraction` of mu N (below sliding: Coulomb friction holds it still),
     the peg's mean axial speed over the second half of `hold_s` (m/s), and the axial force the
-    sensor reads then (N). MuJoCo's regularised friction is a stiff damper below saturation,
-    not a lock: the speed is what that costs."""
+    sensor reads then (N). Without noslip (`ContactConfig.noslip_iterations` 0) MuJoCo's
+    regularised friction is a damper below saturation, not a lock: the speed is what that
+    costs, and the push relaxes; with it (the default) the friction sticks."""
     run = RunState(cell)
     data = run.data
     reader = cell.wrench_reader()
