@@ -81,11 +81,7 @@ class JamWatch:
 
     def reason(self, k: int, depth_mm: np.ndarray, fz_n: float) -> str:
         """Why period `k` (depths so far in `depth_mm`) is a jam ("" if it is not)."""
-        if (
-            k >= self.rows
-            and fz_n <= self.fz_limit_n
-            and depth_mm[k] - depth_mm[k - self.rows] < self.progress_mm
-        ):
+        if self._held(k, depth_mm, fz_n, self.rows, self.progress_mm):
             return (
                 f"no depth progress for {self.jam_time_s:g} s at {depth_mm[k]:.2f} mm "
                 f"with F_z = {fz_n:.1f} N"
@@ -94,9 +90,13 @@ class JamWatch:
 
     def stalling(self, k: int, depth_mm: np.ndarray, fz_n: float) -> bool:
         """Whether the peg at period `k` is stalling (the class docstring)."""
-        rows = self.stall_rows
+        return self._held(k, depth_mm, fz_n, self.stall_rows, self.stall_progress_mm)
+
+    def _held(
+        self, k: int, depth_mm: np.ndarray, fz_n: float, rows: int, progress_mm: float
+    ) -> bool:
+        """Whether F_z at period `k` is beyond 0.9 F_ref,z and the depth gained less than
+        `progress_mm` over the last `rows` periods."""
         return bool(
-            k >= rows
-            and fz_n <= self.fz_limit_n
-            and depth_mm[k] - depth_mm[k - rows] < self.stall_progress_mm
+            k >= rows and fz_n <= self.fz_limit_n and depth_mm[k] - depth_mm[k - rows] < progress_mm
         )
