@@ -48,7 +48,8 @@ SMOKE = ["run.depth_mm=2", "run.window_mm=[0,2]"]  # the runs of --smoke
 def _one(overrides: list[str]) -> dict:
     tree = run_scenario(load_scenario(SCENARIO, overrides)).summary.to_json_dict()
     keys = ("status", "valid", "max_penetration_mm", "mean_fz_window_n", "wall_time_s", "mj_steps")
-    return {k: tree.get(k) for k in (*keys, "refined_periods", "unresolved_periods")}
+    extra = ("refined_periods", "unresolved_periods", "loaded_periods")
+    return {k: tree.get(k) for k in (*keys, *extra)}
 
 
 def _mean(values: list[float]) -> float | None:

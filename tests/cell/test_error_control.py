@@ -11,8 +11,9 @@ import pytest
 
 from conftest import SCENARIOS
 from screwbench import build_cell, load_scenario, run_scenario
-from screwbench.cell.error_control import TRIP_M, ErrorControl, ErrorControlConfig
+from screwbench.cell.error_control import TRIP_M, ErrorControl, ErrorControlConfig, settled
 from screwbench.cell.frames import pose
+from screwbench.cell.pairs import contact_radii_m
 from screwbench.cell.probe import peg_wall_distance, place_tool
 from screwbench.cell.run_state import RunState
 from screwbench.cell.stepping import Stepper
@@ -112,8 +113,18 @@ def test_a_stall_holds_the_level_at_the_stall_step_until_it_ends():
 
 
 def _contact_data(depth_m: float):
+    """One contact `depth_m` deep, not at rest: its spring pushes (a_ref 100 m/s^2), it carries
+    no force (a landing's, `cell.error_control.settled`)."""
     return SimpleNamespace(
-        ncon=1, contact=SimpleNamespace(includemargin=np.zeros(1), dist=np.array([-depth_m]))
+        ncon=1,
+        contact=SimpleNamespace(
+            includemargin=np.zeros(1), dist=np.array([-depth_m]), efc_address=np.array([0])
+        ),
+        efc_aref=np.array([100.0]),
+        efc_R=np.ones(1),
+        efc_force=np.zeros(1),
+        efc_KBIP=np.zeros((1, 4)),
+        efc_vel=np.zeros(1),
     )
 
 
@@ -132,6 +143,30 @@ def test_a_finest_period_between_the_trip_and_the_limit_is_the_converged_contact
     control.after_period(3, 0.005, _contact_data(4e-6), tripped=False)
     control.after_period(3, 0.005, _contact_data(4e-6), tripped=False)
     assert control.level == 3 and control.unresolved == 3  # never calm
+    # The same depth at rest under its load (R f = a_ref: no acceleration, no damping) is a
+    # wedge's converged contact: loaded, not unresolved.
+    at_rest = _contact_data(4e-6)
+    at_rest.efc_force = np.array([100.0])
+    control.after_period(3, 0.005, at_rest, tripped=False)
+    assert control.unresolved == 3 and control.loaded == 1
+
+
+def test_a_contact_is_settled_only_at_rest_under_the_force_its_spring_gives():
+    # MuJoCo's force relation R f = a_ref - a: at rest (v = 0, a = 0) R f is the spring's part
+    # of a_ref. Four contacts 4 um deep, their springs' part 100 m/s^2 (R = 1): at rest; moving
+    # into the wall at the rest's force (B v = -50); carrying no force (a landing); outside the
+    # solver (row -1).
+    rows = np.array([0, 1, 2, -1])
+    data = SimpleNamespace(
+        efc_aref=np.array([100.0, 150.0, 100.0]),
+        efc_R=np.ones(3),
+        efc_force=np.array([100.0, 100.0, 0.0]),
+        efc_KBIP=np.array([[0.0, 1e3, 0.5, 0.0], [0.0, 1e3, 0.5, 0.0], [0.0, 1e3, 0.5, 0.0]]),
+        efc_vel=np.array([0.0, -0.05, 0.0]),
+    )
+    np.testing.assert_array_equal(settled(data, rows), [True, False, False, False])
+    nothing = SimpleNamespace(efc_aref=np.zeros(0))
+    assert not settled(nothing, np.array([-1, -1])).any()  # (no row in the solver at all)
 
 
 def test_a_stall_is_the_jams_condition_over_a_shorter_time():
@@ -162,10 +197,15 @@ CENTRED = [
 
 
 def _pressed_peg(
-    overrides: list[str], control: ErrorControl | None, gap_m: float = 0.3e-6, push_n: float = 5.0
+    overrides: list[str],
+    control: ErrorControl | None,
+    gap_m: float = 0.3e-6,
+    push_n: float = 5.0,
+    periods: int = 1,
 ):
     """The peg 10 mm into the bore, placed `gap_m` off a wall (bisection on its offset, the gap
-    measured by `mj_geomDistance`), pushed at the wall with `push_n` from rest, stepped 1 ms."""
+    measured by `mj_geomDistance`), pushed at the wall with `push_n` from rest, stepped
+    `periods` periods of 1 ms."""
     cell = build_cell(load_scenario(TABLE5, [*CENTRED, *overrides]).cell_config())
     run = RunState(cell)
     data = run.data
@@ -179,7 +219,9 @@ def _pressed_peg(
         lo, hi = ((lo + hi) / 2, hi) if gap_at((lo + hi) / 2) > gap_m else (lo, (lo + hi) / 2)
     assert abs(gap_at(lo) - gap_m) < 1e-9
     data.xfrc_applied[cell.peg_body, :3] = push_n * cell.T_world_hole[:3, 0]
-    Stepper(run, 1e-3, error_control=control).advance()
+    stepper = Stepper(run, 1e-3, error_control=control)
+    for _ in range(periods):
+        stepper.advance()
     depth = float((data.contact.includemargin - data.contact.dist).max()) if data.ncon else 0.0
     return depth, data
 
@@ -189,8 +231,10 @@ def test_a_pressed_peg_off_a_wall_lands_deep_and_is_stepped_as_the_finer_step_wo
     # (about 1 s each) A constructed event, not a chaotic draw: free for its first 0.5 ms step,
     # the pushed peg crosses the 0.3 um gap and lands deeper than the trip; the error control
     # steps the period again from its start, halving the step until it lands within the trip.
-    coarse, _ = _pressed_peg([], None, push_n=push_n)
+    coarse, landed = _pressed_peg([], None, push_n=push_n)
     assert coarse > TRIP_M
+    deep = landed.contact.includemargin - landed.contact.dist > TRIP_M
+    assert not settled(landed, landed.contact.efc_address[deep]).any()  # a landing, not a load
     control = ErrorControl()
     controlled, data = _pressed_peg([], control, push_n=push_n)
     assert controlled <= TRIP_M and control.periods_at[0] == 0 and control.unresolved == 0
@@ -201,3 +245,55 @@ def test_a_pressed_peg_off_a_wall_lands_deep_and_is_stepped_as_the_finer_step_wo
     assert fine == controlled
     np.testing.assert_array_equal(data.qpos, reference.qpos)
     np.testing.assert_array_equal(data.qvel, reference.qvel)
+
+
+def test_a_contact_at_rest_under_its_load_beyond_the_limit_is_the_converged_contact():
+    # (about 3 s) The peg pressed on the wall with 1,200 N, as a wedge loads its points: the
+    # landing trips to the finest step and the contacts, deeper than the trip, keep it there;
+    # they come to rest beyond the 3.5 um limit, where their springs hold their loads. That is
+    # the converged contact at its load, not an unresolved one (it is the state a uniform run at
+    # the finest step reaches, bit for bit); a landing as deep is not at rest (the test above).
+    control = ErrorControl()
+    depth, data = _pressed_peg([], control, push_n=1200.0, periods=30)
+    contact = data.contact
+    depths = contact.includemargin - contact.dist
+    assert depth > PENETRATION_LIMIT_M
+    rows = contact.efc_address[depths > TRIP_M]
+    assert np.abs(data.efc_vel[rows]).max() < 1e-5  # at rest: < 10 nm per 1 ms period
+    assert data.efc_force[contact.efc_address[depths > 0]].sum() > 1200.0  # the wall holds it
+    assert settled(data, rows).all()
+    assert control.level == control.max_halvings and control.unresolved == 0
+    assert control.loaded > 0
+    uniform, reference = _pressed_peg(["run.timestep_ms=0.015625"], None, push_n=1200.0, periods=30)
+    assert depth == uniform
+    np.testing.assert_array_equal(data.qpos, reference.qpos)
+
+
+@pytest.mark.parametrize(
+    "step_ms",
+    [
+        0.03125,
+        pytest.param(
+            0.125,
+            marks=pytest.mark.xfail(
+                strict=True,
+                reason="MuJoCo's discrete integrator computes the regulariser against the "
+                "effective metric M + h D + h^2 K, the impedance is solved for the bare "
+                "constraint mass: 1.27 k_n at 0.125 ms, 1.9 k_n at 0.5 ms at 80-100 N "
+                "(Euler: 1.000; docs/contact_model.md)",
+            ),
+        ),
+    ],
+)
+def test_a_contact_at_rest_carries_its_load_at_the_hertz_stiffness(step_ms):
+    # (under 1 s) An independent computation: Hertz's stiffness at the reference load
+    # (`cell.hertz`), against each contact's depth and normal force at rest under 600 N.
+    depth, data = _pressed_peg([f"run.timestep_ms={step_ms}"], None, push_n=600.0, periods=60)
+    contact = data.contact
+    depths = contact.includemargin - contact.dist
+    loaded = depths > 1e-6  # (beyond the soft start's ramp, 0.78 um)
+    cfg = load_scenario(TABLE5, CENTRED).cell_config()
+    k_n = cfg.contact.normal_stiffness_n_m(*contact_radii_m(cfg))
+    normal_n = data.efc_force[contact.efc_address[loaded]]  # (an elliptic cone's normal row)
+    assert loaded.any() and normal_n.sum() > 300.0  # the wall carries the push
+    np.testing.assert_allclose(normal_n / (k_n * depths[loaded]), 1.0, rtol=0.05)

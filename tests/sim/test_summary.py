@@ -32,6 +32,7 @@ INSERTION_KEYS = [
     "jamming_point", "hole_pose_error", "hole_diameter_mm", "peg_diameter_mm", "scenario",
     "mj_step_time_s", "periods_repeated", "mj_steps", "refined_periods", "tripped_periods",
     "periods_by_halvings", "refined_depth_range_mm", "unresolved_periods", "stalled_periods",
+    "loaded_periods",
     "fa_n", "mujoco_warnings", "valid", "warnings", "invalid_reasons", "notes", "fingerprint",
     "versions",
 ]  # fmt: skip

@@ -184,6 +184,25 @@ def test_a_penetration_deeper_than_the_converged_contact_is_not_a_result():
         _insertion(unresolved), radial_clearance_m=10e-6, force_noise_std_n=0
     )
     assert passed_through(invalid) and "2 control periods" in invalid[0]
+    # Under error control, a contact deeper than the limit at rest under its load (a wedge's,
+    # `cell.error_control`: settled) is the converged contact at that load: a result, said in
+    # a warning; without error control nothing tells the two apart.
+    wedge = {**deep, "max_penetration_mm": 0.0045, "unresolved_periods": 0, "loaded_periods": 7}
+    warnings, invalid = insertion_validity(
+        _insertion(wedge), radial_clearance_m=10e-6, force_noise_std_n=0
+    )
+    assert invalid == [] and len(warnings) == 1
+    assert "4.5 um deep at depth 0.60 mm" in warnings[0] and "7 control periods" in warnings[0]
+    _, invalid = insertion_validity(
+        _insertion({**wedge, "unresolved_periods": 1}), radial_clearance_m=10e-6,
+        force_noise_std_n=0,
+    )  # fmt: skip
+    assert passed_through(invalid)
+    unjudged = {**wedge, "loaded_periods": 0}  # (under error control, a depth it did not judge)
+    _, invalid = insertion_validity(
+        _insertion(unjudged), radial_clearance_m=10e-6, force_noise_std_n=0
+    )
+    assert passed_through(invalid)
     # Runs whose contact passed through are left out of a success rate, and counted.
     rows = [
         {"variant": "linear", "t": 1.0, "status": "jammed", "depth_reached_mm": 2.0,

@@ -60,6 +60,7 @@ def test_the_analysis_pairs_each_screw_run_with_its_own_linear_run():
     # R'+ 80 % against R'- 60 % on draw 0, equal on draw 1
     assert r["stroke_asymmetry_pp"]["mean"] == pytest.approx(0.5 * (20.0 + 0.0))
     assert report.numerical_aborts == 1 and report.over_limit_anywhere == 1
+    assert report.over_limit_at_rest == 0  # (no error control said it was at rest)
     assert report.no_contact_fraction["linear"] == pytest.approx(1 / 3)
     assert report.statuses["screw_2"] == {"aborted": 1, "inserted": 1}
 

@@ -9,9 +9,9 @@ happens in all the others.
 
 How. The period is stepped in chunks (`stepping.REACH_CHECK_S`, 1 ms). Where a chunk ends
 with a contact deeper than `trip_m`, the period goes back to its saved start (`mj_getState` /
-`mj_setState` with MuJoCo's warm start: `mjSTATE_INTEGRATION`) and is stepped again at half
-the step, and again at half that, up to `max_halvings` times. The level a period needed is
-kept for the next ones (a wedge that chatters at the coarse step still does a period later)
+`mj_setState` with MuJoCo's warm start: `mjSTATE_INTEGRATION`) and is stepped again at half the
+step, and again at half that, up to `max_halvings` times. The level a period needed is kept
+for the next ones (a wedge that chatters at the coarse step still does a period later)
 and relaxed one halving after `relax_periods` periods in a row whose contacts stayed within
 the trip (at the finest step: within the limit, below). The decisions depend only on the
 state: the same inputs give bit-identical results.
@@ -38,6 +38,26 @@ stalling (the jam's condition held for `STALL_TIME_S`: `sim.guards.JamWatch.stal
 periods start no coarser than `stall_halvings` (`hold`), so that a jam is decided at that
 step, the fine reference's; a run that never stalls is unchanged.
 
+What the finest step leaves deeper than the limit is not always unresolved: a contact at rest
+under its load is the converged contact at that load. A wedge carries more than the push:
+robustness draw 69 holds 106-114 N on its deepest point, a tilted peg of the jam study 1,300 N
+over ten points against a 100 N push (up to 210 N on one: 3.6 um deep at 15.6 us, its F / k_n
+within 1 %; docs/jamming.md). MuJoCo's soft contact tells such a rest row by row: its normal
+force obeys R f = a_ref - a (MuJoCo's documentation, "Computation", the force relation), a_ref
+= -B v - K' r being the reference acceleration of its spring and damper, a the constrained
+acceleration, R the regulariser; at rest (v = 0, a = 0) R f is the spring's part of a_ref
+alone. A contact is *settled* when its acceleration and its damping term are each within
+`SETTLED_TOLERANCE` of that spring's part (`settled`). A pressed peg landing after a free step
+is not (measured at the tight fit's landings, 2-21 um deep: R f is at most a tenth of the
+spring's part, usually of the wrong sign; at the jam study's wedge, 0.99-1.00). At the finest
+step a period whose contacts beyond the limit are all settled is counted `loaded`, not
+unresolved. The trip does not ask: a wedge's contact deeper than the trip takes the period to
+the finest step, where the wedge's hold is decided (jam-study draws that insert at a uniform
+0.125 and 0.0625 ms jam when their settled wedges are stepped at 62.5 us: docs/jamming.md).
+Only an elliptic cone gives a contact's normal force on one row
+(`ErrorControlConfig.loads_at_rest`); with a pyramidal cone a contact beyond the limit at the
+finest step is unresolved.
+
 The contact's time constant follows the step (2 of its steps, `ContactConfig.timeconst_s`
 None; `cell.pairs.ContactAtStep`): a refined period is stepped as a run at that step would
 step it uniformly, bit for bit (tests/cell/test_error_control.py). With the coarse step's
@@ -50,6 +70,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import mujoco
+import numpy as np
 
 TRIP_M = 2e-6  # about twice the converged contact's penetration at 300 N (module docstring)
 LIMIT_M = 3.5e-6  # the converged contact's equilibrium under 200 N on one point (docstring)
@@ -61,8 +82,12 @@ RELAX_PERIODS = 8  # periods within the trip before the step is doubled again (c
 # A stalled peg's periods at 62.5 us at least (chosen: the coarsest level at which the stalls of
 # the robustness benchmark's reference sample take the fine reference's status, docs/robustness.md:
 # draw 7 at r/h 1 jams with 2, inserts with 3, 4 and 5, as at a uniform 0.25-0.0625 ms; draws 19
-# and 29 jam at every step).
+# and 29 jam at every step). A wedge's stall goes finer: its contact is deeper than the trip.
 STALL_HALVINGS = 3
+# A contact is settled when its acceleration and its damping are each within this share of its
+# spring's reference acceleration (chosen: the tight fit's landings measure below 0.1 of it,
+# the jam study's wedge within 0.01; module docstring).
+SETTLED_TOLERANCE = 0.2
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -76,6 +101,9 @@ class ErrorControlConfig:
         relax_periods: periods in a row within the trip before the step is doubled again.
         stall_halvings: the level a stalled peg's periods start at, at least (`hold`; 0:
             a stall is stepped as any other period).
+        loads_at_rest: whether a contact the finest step leaves beyond the limit at rest
+            under its load is the converged contact (`loaded`) rather than unresolved (module
+            docstring; MuJoCo's elliptic cone, the cell's default: True).
     """
 
     trip_m: float = TRIP_M
@@ -83,6 +111,14 @@ class ErrorControlConfig:
     max_halvings: int = MAX_HALVINGS
     relax_periods: int = RELAX_PERIODS
     stall_halvings: int = STALL_HALVINGS
+    loads_at_rest: bool = True
+
+    def __post_init__(self) -> None:
+        if not 0 < self.trip_m <= self.limit_m:
+            raise ValueError(
+                f"the trip ({self.trip_m:g} m) must lie in (0, the limit {self.limit_m:g} m]: "
+                "a period ending beyond the limit below the finest step must trip"
+            )
 
 
 @dataclass(kw_only=True)
@@ -98,6 +134,7 @@ class ErrorControl:
         depths_mm: the tip's depth at the end of each period that tripped.
         unresolved: periods still deeper than the limit at the finest step.
         stalled: periods the insertion loop saw stalling (`hold`).
+        loaded: periods that ended with a contact deeper than the limit, settled at its load.
     """
 
     config: ErrorControlConfig = field(default_factory=ErrorControlConfig)
@@ -107,6 +144,7 @@ class ErrorControl:
     depths_mm: list[float] = field(default_factory=list)
     unresolved: int = 0
     stalled: int = 0
+    loaded: int = 0
     _floor: int = 0
     _calm: int = 0
 
@@ -119,7 +157,20 @@ class ErrorControl:
 
     def too_deep(self, data: mujoco.MjData) -> bool:
         """Whether a contact of `data` is deeper than the trip."""
-        return _deeper(data, self.config.trip_m)
+        return deepest_m(data) > self.config.trip_m
+
+    def _unsettled(self, data: mujoco.MjData, depth_m: float) -> bool:
+        """Whether `data` has a contact deeper than `depth_m` that is not settled at rest under
+        its load (module docstring)."""
+        if not data.ncon:
+            return False
+        contact = data.contact
+        deep = contact.includemargin - contact.dist > depth_m
+        if not deep.any():
+            return False
+        if not self.config.loads_at_rest:
+            return True
+        return not settled(data, contact.efc_address[deep]).all()
 
     def hold(self, stalled: bool) -> None:
         """Set the level's floor from the insertion loop's stall flag (`JamWatch.stalling`):
@@ -145,11 +196,15 @@ class ErrorControl:
             self.depths_mm.append(1e3 * depth_m)
         # At the finest step a contact within the limit is the converged one (a wedge's point
         # at 110 N sits 2.0 um deep at every step): a calm period, though deeper than the trip;
-        # beyond the limit it is unresolved, and not calm. (Counting it not calm changes 8 of
-        # the robustness benchmark's 600 runs by a period, its MuJoCo steps by 0.1 %.)
-        unresolved = level == self.max_halvings and _deeper(data, self.config.limit_m)
+        # beyond the limit it is unresolved, unless at rest under its load (`loaded`, a wedge's
+        # converged contact); neither is calm: the wedge keeps the finest step. (Counting them
+        # not calm changes 8 of the robustness benchmark's 600 runs by a period, its MuJoCo
+        # steps by 0.1 %.)
+        beyond = level == self.max_halvings and deepest_m(data) > self.config.limit_m
+        unresolved = beyond and self._unsettled(data, self.config.limit_m)
         self.unresolved += unresolved
-        if level > self.level or unresolved:
+        self.loaded += beyond and not unresolved
+        if level > self.level or beyond:
             self.level, self._calm = level, 0
         elif self.level > self._floor:
             self._calm += 1
@@ -166,12 +221,37 @@ class ErrorControl:
             "refined_depth_range_mm": [min(depths), max(depths)] if depths else None,
             "unresolved_periods": self.unresolved,
             "stalled_periods": self.stalled,
+            "loaded_periods": self.loaded,
         }
 
 
-def _deeper(data: mujoco.MjData, depth_m: float) -> bool:
-    """Whether a contact of `data` is deeper than `depth_m`."""
+def deepest_m(data: mujoco.MjData) -> float:
+    """The penetration of `data`'s deepest contact (0 without contact)."""
     if not data.ncon:
-        return False
+        return 0.0
     contact = data.contact
-    return bool((contact.includemargin - contact.dist).max() > depth_m)
+    return float((contact.includemargin - contact.dist).max())
+
+
+def settled(data: mujoco.MjData, rows: np.ndarray) -> np.ndarray:
+    """Whether contacts are at rest under their loads (module docstring).
+
+    Args:
+        data: the state, its constraint rows as its last step computed them.
+        rows: the contacts' normal rows (their `efc_address`; -1: not in the solver, never
+            settled).
+
+    Returns:
+        Per contact, whether its constrained acceleration a = a_ref - R f and its damping term
+        B v are each within `SETTLED_TOLERANCE` of its spring's part of the reference
+        acceleration, a_ref + B v, which must push (> 0).
+    """
+    active = rows >= 0
+    if not active.any():
+        return active
+    rows = np.where(active, rows, 0)
+    damping = data.efc_KBIP[rows, 1] * data.efc_vel[rows]
+    spring = data.efc_aref[rows] + damping
+    acceleration = data.efc_aref[rows] - data.efc_R[rows] * data.efc_force[rows]
+    bound = SETTLED_TOLERANCE * spring
+    return active & (spring > 0) & (np.abs(acceleration) <= bound) & (np.abs(damping) <= bound)

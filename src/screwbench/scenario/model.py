@@ -210,6 +210,7 @@ class Scenario:
                 trip_m=self.run.error_trip_m,
                 max_halvings=self.run.error_max_halvings,
                 stall_halvings=self.run.error_stall_halvings,
+                loads_at_rest=self.cell.cone == "elliptic",
             )
             if self.run.error_control
             else None,

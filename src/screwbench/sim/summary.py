@@ -176,6 +176,8 @@ class Refinement(_Record):
     )
     unresolved_periods: int = 0
     stalled_periods: int = 0
+    # periods ending with a contact deeper than the limit, settled at rest under its load
+    loaded_periods: int = 0
 
     @classmethod
     def from_json_dict(cls, data: JsonMapping) -> Refinement:

@@ -8,9 +8,14 @@
   2 um under the 110 N a wedge's point carries (F / k_n at 58 N/um). The limit derives from that
   converged contact, not from the clearance: `PENETRATION_LIMIT_M` (3.5 um), its equilibrium
   under 200 N on one point (`cell.error_control.LIMIT_M`; the step's error control refines
-  from 2 um). A run whose contact went deeper anywhere, or whose error control could not bring
-  a period within it at its finest step, did not resolve its contact: the run is invalid and its
-  outcome (jammed, inserted, stopped) is not a result, in the window or not (measured at a
+  from 2 um). A contact deeper than that at rest under its load (a wedge's, which can exceed
+  the push many times over) is the converged contact at that load; the error control tells
+  one from a contact the step did not resolve (`cell.error_control`, "settled"), and the run
+  says so in a warning. A run whose error control could not bring a period within the limit
+  at its finest step, or without error control whose contact went deeper anywhere, or whose
+  contact in the summary window did, did not resolve its contact (or left the load range the
+  window's ratios are scored in): the run is invalid and its outcome (jammed, inserted,
+  stopped) is not a result, in the window or not (measured at a
   uniform 0.5 ms step: 20-676 um in 44 of the jam study's 450 runs, a sliding contact lifting
   for a step and the pressed peg landing deep; at a tight fit, a stall at 7.6 um that a finer
   step inserts, issue 36).
@@ -139,7 +144,13 @@ def insertion_validity(
         )
     limit_um = 1e6 * penetration_limit_m()
     pen_um = 1e3 * summary.max_penetration_mm
-    unresolved = 0 if summary.refinement is None else summary.refinement.unresolved_periods
+    refinement = summary.refinement
+    unresolved = 0 if refinement is None else refinement.unresolved_periods
+    # Under error control a contact deeper than the limit is the control's to judge: at rest
+    # under its load it is converged (`loaded_periods`), else it is unresolved. A depth it did
+    # not judge (no error control, or neither count) is not a result.
+    judged = refinement is not None and (unresolved or refinement.loaded_periods > 0)
+    unjudged = pen_um > limit_um and not judged
     where = summary.max_penetration_depth_mm
     at = f" at depth {where:.2f} mm" if where is not None else ""
     rigid = radial_clearance_m is not None and radial_clearance_m > 0  # (not a rubber's patches)
@@ -149,7 +160,7 @@ def insertion_validity(
             f"penetration {window_um:.3g} um in the window > {limit_um:.3g} um (the converged "
             "contact's limit, docs/contact_model.md)"
         )
-    elif unresolved or (rigid and pen_um > limit_um):
+    elif unresolved or (rigid and unjudged):
         why = (
             f"the step's error control left {unresolved} control periods deeper than "
             f"{limit_um:.3g} um at its finest step"
@@ -160,6 +171,13 @@ def insertion_validity(
             f"{PASS_THROUGH}: the peg went {pen_um:.3g} um into a wall{at}, {why} (the step "
             "did not resolve the contact: keep run.error_control on, or refine "
             "run.timestep_ms, docs/robustness.md); its outcome is not a result"
+        )
+    elif rigid and refinement is not None and refinement.loaded_periods:
+        warnings.append(
+            f"a wedge's load: the peg's contacts sat up to {pen_um:.3g} um deep{at}, at rest "
+            f"under their load in {refinement.loaded_periods} control periods (beyond the "
+            f"{limit_um:.3g} um of 200 N on one point; their depth is F_n / k_n, which the "
+            "Hertz stiffness linearised at 30 N overstates there, docs/contact_model.md)"
         )
     force = summary.mean_abs_force_window_n
     if force is not None:  # (a run that never reached the window has no window means at all)

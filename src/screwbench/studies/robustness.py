@@ -81,6 +81,8 @@ class RobustnessReport:
     max_penetration_window_um: float
     over_limit_window: int
     over_limit_anywhere: int
+    # of those anywhere: at rest under a wedge's load, the converged contact (valid)
+    over_limit_at_rest: int
     runs: int
     ratio: dict[str, RatioStats]
     no_contact_fraction: dict[str, float]
@@ -125,7 +127,7 @@ def analyse(rows: list[Row]) -> RobustnessReport:
         summaries.append((variant, int(as_float(r["sample"], "sample")), s))
         if s.status == "aborted" and any(n in s.reason for n in NUMERICAL):
             numerical += 1
-    pen_any, pen_win, over_win, over_any = 0.0, 0.0, 0, 0
+    pen_any, pen_win, over_win, over_any, over_loaded = 0.0, 0.0, 0, 0, 0
     limit_mm = 1e3 * penetration_limit_m()
     for _, _, s in summaries:
         anywhere = s.max_penetration_mm
@@ -133,6 +135,8 @@ def analyse(rows: list[Row]) -> RobustnessReport:
         pen_any, pen_win = max(pen_any, anywhere), max(pen_win, window)
         over_win += window > limit_mm
         over_any += anywhere > limit_mm
+        loaded = s.refinement is not None and s.refinement.loaded_periods > 0
+        over_loaded += anywhere > limit_mm and loaded and not s.refinement.unresolved_periods
     by_sample = {(v, i): s for v, i, s in summaries}
     samples = sorted({i for _, i, _ in summaries})
     ratio = {v: _ratio_stats(by_sample, samples, v, k) for v, k in SCREWS.items()}
@@ -146,6 +150,7 @@ def analyse(rows: list[Row]) -> RobustnessReport:
         max_penetration_window_um=1e3 * pen_win,
         over_limit_window=int(over_win),
         over_limit_anywhere=int(over_any),
+        over_limit_at_rest=int(over_loaded),
         runs=len(rows),
         ratio=ratio,
         no_contact_fraction=no_contact,
@@ -236,7 +241,8 @@ def format_report(report: RobustnessReport) -> str:
         f"{report.max_penetration_um:.2f} um anywhere; over the limit "
         f"({1e6 * penetration_limit_m():g} um, the converged contact's): "
         f"{report.over_limit_window} runs in the window, "
-        f"{report.over_limit_anywhere} anywhere"
+        f"{report.over_limit_anywhere} anywhere ({report.over_limit_at_rest} of them at rest "
+        "under a wedge's load: the converged contact)"
     )
     for variant, r in report.ratio.items():
         if not r["draws"]:
