@@ -135,8 +135,9 @@ def analyse(rows: list[Row]) -> RobustnessReport:
         pen_any, pen_win = max(pen_any, anywhere), max(pen_win, window)
         over_win += window > limit_mm
         over_any += anywhere > limit_mm
-        loaded = s.refinement is not None and s.refinement.loaded_periods > 0
-        over_loaded += anywhere > limit_mm and loaded and not s.refinement.unresolved_periods
+        ref = s.refinement
+        at_rest = ref is not None and ref.loaded_periods > 0 and not ref.unresolved_periods
+        over_loaded += anywhere > limit_mm and at_rest
     by_sample = {(v, i): s for v, i, s in summaries}
     samples = sorted({i for _, i, _ in summaries})
     ratio = {v: _ratio_stats(by_sample, samples, v, k) for v, k in SCREWS.items()}
