@@ -254,4 +254,7 @@ def settled(data: mujoco.MjData, rows: np.ndarray) -> np.ndarray:
     spring = data.efc_aref[rows] + damping
     acceleration = data.efc_aref[rows] - data.efc_R[rows] * data.efc_force[rows]
     bound = SETTLED_TOLERANCE * spring
-    return active & (spring > 0) & (np.abs(acceleration) <= bound) & (np.abs(damping) <= bound)
+    at_rest: np.ndarray = (
+        active & (spring > 0) & (np.abs(acceleration) <= bound) & (np.abs(damping) <= bound)
+    )
+    return at_rest
