@@ -48,8 +48,8 @@ force obeys R f = a_ref - a (MuJoCo's documentation, "Computation", the force re
 acceleration, R the regulariser; at rest (v = 0, a = 0) R f is the spring's part of a_ref
 alone. A contact is *settled* when its acceleration and its damping term are each within
 `SETTLED_TOLERANCE` of that spring's part (`settled`). A pressed peg landing after a free step
-is not (measured at the tight fit's landings, 2-21 um deep: R f is at most a tenth of the
-spring's part, usually of the wrong sign; at the jam study's wedge, 0.99-1.00). At the finest
+is not (measured at the tight fit's landings, 2-21 um deep: the acceleration or the damping
+term is 1.4-2 times the spring's part; at the jam study's wedge each within 0.01). At the finest
 step a period whose contacts beyond the limit are all settled is counted `loaded`, not
 unresolved. The trip does not ask: a wedge's contact deeper than the trip takes the period to
 the finest step, where the wedge's hold is decided (jam-study draws that insert at a uniform
@@ -85,8 +85,8 @@ RELAX_PERIODS = 8  # periods within the trip before the step is doubled again (c
 # and 29 jam at every step). A wedge's stall goes finer: its contact is deeper than the trip.
 STALL_HALVINGS = 3
 # A contact is settled when its acceleration and its damping are each within this share of its
-# spring's reference acceleration (chosen: the tight fit's landings measure below 0.1 of it,
-# the jam study's wedge within 0.01; module docstring).
+# spring's reference acceleration (chosen: one of them is 1.4-2 times it on the tight fit's
+# landings, each within 0.01 of it on the jam study's wedge; module docstring).
 SETTLED_TOLERANCE = 0.2
 
 
