@@ -26,6 +26,7 @@ import numpy as np
 from screwbench import load_scenario, run_scenario
 from screwbench.errors import ScrewbenchError
 from screwbench.sim.validity import passed_through
+from screwbench.studies.convergence import uniform_step
 
 SCENARIO = Path(__file__).resolve().parents[1] / "scenarios" / "table5.yaml"
 FITS = ("H7/g6", "H7/f7")
@@ -36,7 +37,7 @@ STRATEGIES = {
     "r/h 2": ["controller.strategy=screw", "controller.r_over_h=2"],
     "r/h 4": ["controller.strategy=screw", "controller.r_over_h=4"],
 }
-REFERENCE = ["run.error_control=false", "run.mouth_timestep_ms=null", "run.timestep_ms=0.125"]
+REFERENCE = uniform_step()  # a uniform 0.125 ms step, no error control
 SMOKE = ["run.depth_mm=3", "run.window_mm=[1,3]"]  # the runs of --smoke
 
 

@@ -21,6 +21,7 @@ from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 from screwbench import load_scenario, run_scenario
+from screwbench.studies.convergence import uniform_step
 
 SCENARIO = Path(__file__).resolve().parents[1] / "scenarios" / "table5.yaml"
 TIGHT = ["cell.peg_diameter_mm=29.98", "cell.friction=0.25", "controller.insertion_speed_mm_s=1.5"]
@@ -30,7 +31,6 @@ CASES = {  # name: (overrides, {variant: overrides})
     "rh3": ([], {"linear": [], "r/h 3": [*SCREW, "controller.r_over_h=3"]}),
     "table5": ([], {"linear": [], "r/h 1": [*SCREW, "controller.r_over_h=1"]}),
 }
-FIXED = ["run.error_control=false", "run.mouth_timestep_ms=null"]
 SETTINGS = {
     "before (0.5 ms, 0.125 in the mouth, no control, no noslip)": [
         "run.error_control=false",
@@ -38,8 +38,8 @@ SETTINGS = {
         "cell.contact.noslip_iterations=0",
     ],
     "default (error control, 0.5 ms)": [],
-    "uniform 0.25 ms": [*FIXED, "run.timestep_ms=0.25"],
-    "reference 0.125 ms": [*FIXED, "run.timestep_ms=0.125"],
+    "uniform 0.25 ms": uniform_step(0.25),
+    "reference 0.125 ms": uniform_step(),
 }
 REFERENCE = "reference 0.125 ms"
 SMOKE = ["run.depth_mm=2", "run.window_mm=[0,2]"]  # the runs of --smoke

@@ -27,6 +27,7 @@ import time
 from collections.abc import Sequence
 from pathlib import Path
 
+from screwbench.studies.convergence import uniform_step
 from screwbench.studies.random_sweep import run_sweep_file
 from screwbench.studies.robustness import (
     analyse,
@@ -37,7 +38,7 @@ from screwbench.studies.robustness import (
 )
 
 SWEEP = Path(__file__).resolve().parents[1] / "scenarios" / "robustness.yaml"
-REFERENCE = ["run.error_control=false", "run.mouth_timestep_ms=null", "run.timestep_ms=0.125"]
+REFERENCE = uniform_step()  # a uniform 0.125 ms step, no error control
 # the runs of --smoke: no draw's F_z resolved in the window, each R' line "no usable draw"
 SMOKE = ["run.depth_mm=3", "run.window_mm=[1,3]"]
 

@@ -30,6 +30,19 @@ from screwbench.studies.sensitivity import CASES, ratio_of_means_pct
 
 LIMITS = {"ratio_pp": 0.3, "fz_pct": 2.0, "peak_pct": 15.0}
 DEFAULT = "default"
+REFERENCE_STEP_MS = 0.125  # the benchmarks' fine reference (docs/robustness.md)
+
+
+def uniform_step(timestep_ms: float = REFERENCE_STEP_MS) -> list[str]:
+    """The overrides of a run at one MuJoCo step throughout: no error control, no finer step in
+    the mouth (the benchmarks' fine reference at `REFERENCE_STEP_MS`)."""
+    return [
+        "run.error_control=false",
+        "run.mouth_timestep_ms=null",
+        f"run.timestep_ms={timestep_ms:g}",
+    ]
+
+
 # the mass scaling of the earlier versions (every tool mode 20 Hz, arm modes at most 25 Hz)
 MASS_SCALED = [
     "cell.quasi_static.tool_hz=20",
