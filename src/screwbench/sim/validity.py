@@ -146,11 +146,11 @@ def insertion_validity(
     pen_um = 1e3 * summary.max_penetration_mm
     refinement = summary.refinement
     unresolved = 0 if refinement is None else refinement.unresolved_periods
+    loaded = 0 if refinement is None else refinement.loaded_periods
     # Under error control a contact deeper than the limit is the control's to judge: at rest
     # under its load it is converged (`loaded_periods`), else it is unresolved. A depth it did
     # not judge (no error control, or neither count) is not a result.
-    judged = refinement is not None and (unresolved or refinement.loaded_periods > 0)
-    unjudged = pen_um > limit_um and not judged
+    unjudged = pen_um > limit_um and not (unresolved or loaded)
     where = summary.max_penetration_depth_mm
     at = f" at depth {where:.2f} mm" if where is not None else ""
     rigid = radial_clearance_m is not None and radial_clearance_m > 0  # (not a rubber's patches)
@@ -172,10 +172,10 @@ def insertion_validity(
             "did not resolve the contact: keep run.error_control on, or refine "
             "run.timestep_ms, docs/robustness.md); its outcome is not a result"
         )
-    elif rigid and refinement is not None and refinement.loaded_periods:
+    elif rigid and loaded:
         warnings.append(
             f"a wedge's load: the peg's contacts sat up to {pen_um:.3g} um deep{at}, at rest "
-            f"under their load in {refinement.loaded_periods} control periods (beyond the "
+            f"under their load in {loaded} control periods (beyond the "
             f"{limit_um:.3g} um of 200 N on one point; their depth is F_n / k_n, which the "
             "Hertz stiffness linearised at 30 N overstates there, docs/contact_model.md)"
         )
