@@ -1,15 +1,12 @@
-"""The contact's static stiffness against the step under MuJoCo's discrete integrator, and what
-a correction of it would do to R'_Fz (docs/contact_model.md).
+"""The contact's static stiffness against the step under MuJoCo's discrete integrator
+(docs/contact_model.md), and R'_Fz's change from the default step to 0.25 ms.
 
-The cell solves a contact's impedance for the peg's bare constraint mass
-(`ContactConfig.physical_impedance`); MuJoCo 4's discrete integrator scales each constraint
-row's regulariser by rho = sum_c J_c^2 / (M_cc + efm_sdiag_c) / sum_c J_c^2 / M_cc over the
-row's DOFs (`mj_regularizeConstraint`), so the static stiffness is k_n / rho. The first table
-presses the peg, 10 mm into the bore, on the wall and prints, per step, the deepest contact's
-F / (k_n r) beside 1 / rho of its row. `--seeds` then runs linear and screw (r/h 1) at the
-default step and at 0.25 ms, without and with a prototype correction (the impedance solved for
-m / rho, rho of a lateral row at the peg's tip in the model's reference pose: an
-approximation, 1.07 k_n at 0.125 ms instead of 1.27).
+MuJoCo 4's discrete integrator scales each constraint row's regulariser by its row factor rho
+(`cell.row_factor`); the cell solves the contact's impedance for the peg's constraint mass over
+the rho of a lateral row at its tip (`cell.pairs`), so that the static stiffness is Hertz's at
+every step. The table presses the peg, 10 mm into the bore, on the wall and prints, per step,
+the deepest contact's F / (k_n r), 1 / rho of its own row and 1 / rho the cell solved for.
+`--seeds` then runs linear and screw (r/h 1) at the default step and at 0.25 ms.
 
 Run: python tools/probe_contact_stiffness.py [--push-n 100] [--seeds 40,41,42] [--tight]
 """
@@ -22,11 +19,11 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-import screwbench.cell.pairs as pairs
 from screwbench import build_cell, load_scenario, run_scenario
-from screwbench.cell.config import CellConfig
 from screwbench.cell.frames import pose
+from screwbench.cell.pairs import contact_radii_m
 from screwbench.cell.probe import place_tool
+from screwbench.cell.row_factor import peg_contact_row_factor, row_factor
 from screwbench.cell.run_state import RunState
 from screwbench.cell.stepping import Stepper
 from screwbench.experiments.base import insertion_summary
@@ -40,16 +37,9 @@ CENTRED = [
 TIGHT = ["cell.peg_diameter_mm=29.98", "cell.friction=0.25", "controller.insertion_speed_mm_s=1.5"]
 
 
-def row_rho(model: mujoco.MjModel, data: mujoco.MjData, jac_row: np.ndarray) -> float:
-    """The discrete integrator's factor on a constraint row of Jacobian `jac_row`."""
-    diag = data.M[model.M_rowadr + model.M_rownnz - 1]
-    num = np.sum(jac_row**2 / (diag + data.efm_sdiag))
-    return float(num / np.sum(jac_row**2 / diag))
-
-
-def press(step_ms: float, push_n: float) -> tuple[float, float, float]:
+def press(step_ms: float, push_n: float) -> tuple[float, float, float, float]:
     """The peg pressed on the wall from touch for 100 ms: (its deepest contact's depth,
-    F / (k_n r), 1 / rho of its row)."""
+    F / (k_n r), 1 / rho of its row, 1 / rho the cell's impedance was solved for)."""
     cell = build_cell(load_scenario(TABLE5, [*CENTRED, f"run.timestep_ms={step_ms}"]).cell_config())
     run = RunState(cell)
     model, data = run.model, run.data
@@ -70,30 +60,11 @@ def press(step_ms: float, push_n: float) -> tuple[float, float, float]:
     else:
         jac[:] = data.efc_J.reshape(data.nefc, model.nv)
     cfg = cell.config
-    k_n = cfg.contact.normal_stiffness_n_m(*pairs.contact_radii_m(cfg))
+    k_n = cfg.contact.normal_stiffness_n_m(*contact_radii_m(cfg))
     stiffness = float(data.efc_force[row] / (k_n * depths[k]))
-    return float(depths[k]), stiffness, 1.0 / row_rho(model, data, jac[row])
-
-
-def correct_impedance() -> None:
-    """Solve the physical pairs' impedance for m / rho (the prototype of the module docstring)."""
-
-    def corrected(
-        model: mujoco.MjModel, cfg: CellConfig, timestep_s: float
-    ) -> tuple[tuple[float, ...], tuple[float, float]]:
-        peg = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "peg")
-        saved, model.opt.timestep = model.opt.timestep, timestep_s
-        data = mujoco.MjData(model)
-        mujoco.mj_forward(model, data)
-        model.opt.timestep = saved
-        site = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, "peg_tip")
-        jacp = np.zeros((3, model.nv))
-        mujoco.mj_jacSite(model, data, jacp, None, site)
-        rho = float(np.mean([row_rho(model, data, j) for j in jacp[:2]]))
-        mass = 1.0 / float(model.body_invweight0[peg, 0])
-        return cfg.contact.physical_impedance(pairs.contact_radii_m(cfg), mass / rho, timestep_s)
-
-    pairs._physical_impedance = corrected
+    rho_row = float(row_factor(model, data, jac[row])[0])
+    solved = peg_contact_row_factor(cell.model, step_ms * 1e-3)
+    return float(depths[k]), stiffness, 1.0 / rho_row, 1.0 / solved
 
 
 def ratio(overrides: list[str]) -> tuple[float | None, float | None]:
@@ -114,24 +85,21 @@ def main() -> None:
     parser.add_argument("--seeds", default="", help="run.seed values for the R'_Fz comparison")
     parser.add_argument("--tight", action="store_true", help="at the tight fit (10 um, mu 0.25)")
     args = parser.parse_args()
-    print(f"{'step ms':>8} {'depth um':>9} {'F/(k_n r)':>10} {'1/rho':>7}")
+    print(f"{'step ms':>8} {'depth um':>9} {'F/(k_n r)':>10} {'1/rho row':>10} {'solved':>7}")
     for step_ms in (0.5, 0.25, 0.125, 0.0625, 0.03125):
-        depth, stiffness, inv_rho = press(step_ms, args.push_n)
-        print(f"{step_ms:8.5g} {1e6 * depth:9.3f} {stiffness:10.3f} {inv_rho:7.3f}")
+        depth, stiffness, inv_rho, solved = press(step_ms, args.push_n)
+        print(f"{step_ms:8.5g} {1e6 * depth:9.3f} {stiffness:10.3f} {inv_rho:10.3f} {solved:7.3f}")
     if not args.seeds:
         return
     seeds = [int(s) for s in args.seeds.split(",")]
     base = TIGHT if args.tight else []
-    for label in ("as built", "m / rho"):
-        if label == "m / rho":
-            correct_impedance()
-        for seed in seeds:
-            steps: tuple[list[str], ...] = ([], ["run.timestep_ms=0.25"])
-            at = [ratio([*base, f"run.seed={seed}", *step]) for step in steps]
-            text = " / ".join(
-                "invalid" if r is None or f is None else f"{r:.2f} % ({f:.3f} N)" for r, f in at
-            )
-            print(f"{label:9s} seed {seed}: R'_Fz (linear F_z) at 0.5 / 0.25 ms: {text}")
+    for seed in seeds:
+        steps: tuple[list[str], ...] = ([], ["run.timestep_ms=0.25"])
+        at = [ratio([*base, f"run.seed={seed}", *step]) for step in steps]
+        text = " / ".join(
+            "invalid" if r is None or f is None else f"{r:.2f} % ({f:.3f} N)" for r, f in at
+        )
+        print(f"seed {seed}: R'_Fz (linear F_z) at 0.5 / 0.25 ms: {text}")
 
 
 if __name__ == "__main__":

@@ -39,19 +39,19 @@ def _run(overrides: list[str]):
 
 
 def test_a_tight_fit_is_valid_under_error_control_and_its_decisions_are_deterministic():
-    # (about 6 s) Seed 44 passes 7.6 um into a wall at the coarse step without error control
-    # with MuJoCo 4.1 (a chaotic draw: 4.2 does not; the constructed event below is the test
-    # of the mechanism that no engine version changes).
+    # (about 6 s) Seed 44 of the tight fit (10 um radial, mu 0.25): valid and inserted, its
+    # contact within the limit; the same inputs give the same decisions, bit for bit. (It
+    # passed 7.6 um into a wall at the coarse step while the contact there was 4.6 times
+    # Hertz's; with the stiffness solved for the integrator's row factor nothing of it trips:
+    # the landings the trip catches are the constructed events below.)
     a, b = _run(TIGHT), _run(TIGHT)
     s, refined = a.summary, a.summary.refinement
     assert s.is_valid and s.status == "inserted"
     assert s.max_penetration_mm * 1e-3 <= PENETRATION_LIMIT_M
-    assert refined.refined_periods > 0 and refined.unresolved_periods == 0
-    lo, hi = refined.refined_depth_range_mm
-    assert 0 < lo <= hi <= 10.5  # where the step was refined: in the bore
+    assert refined.unresolved_periods == 0
     # every control period is counted once, at the step it was kept at: one row each
     assert sum(refined.periods_by_halvings) == len(a.table)
-    assert refined.refined_periods >= refined.tripped_periods > 0
+    assert refined.refined_periods >= refined.tripped_periods
     np.testing.assert_array_equal(a.table, b.table)  # the same inputs, the same decisions
 
 
@@ -247,13 +247,9 @@ def test_a_pressed_peg_off_a_wall_lands_deep_and_is_stepped_as_the_finer_step_wo
     np.testing.assert_array_equal(data.qvel, reference.qvel)
 
 
-def test_a_contact_at_rest_under_its_load_beyond_the_limit_is_the_converged_contact():
-    # (about 3 s) The peg pressed on the wall with 1,200 N, as a wedge loads its points: the
-    # landing trips to the finest step and the contacts, deeper than the trip, keep it there;
-    # they come to rest beyond the 3.5 um limit, where their springs hold their loads. That is
-    # the converged contact at its load, not an unresolved one (it is the state a uniform run at
-    # the finest step reaches, bit for bit); a landing as deep is not at rest (the test above).
-    control = ErrorControl()
+def _pressed_1200_n(control: ErrorControl):
+    """The peg pressed on the wall with 1,200 N, as a wedge loads its points, for 30 periods;
+    (its deepest contact's depth, the state, the contacts' rows deeper than the trip)."""
     depth, data = _pressed_peg([], control, push_n=1200.0, periods=30)
     contact = data.contact
     depths = contact.includemargin - contact.dist
@@ -262,6 +258,29 @@ def test_a_contact_at_rest_under_its_load_beyond_the_limit_is_the_converged_cont
     assert np.abs(data.efc_vel[rows]).max() < 1e-5  # at rest: < 10 nm per 1 ms period
     assert data.efc_force[contact.efc_address[depths > 0]].sum() > 1200.0  # the wall holds it
     assert settled(data, rows).all()
+    return depth, data
+
+
+def test_a_contact_at_rest_under_its_load_beyond_the_limit_is_the_converged_contact():
+    # (about 3 s) The landing trips (it is not settled); the contacts come to rest beyond the
+    # 3.5 um limit, where their springs hold their loads: the converged contact at its load,
+    # not an unresolved one, and no reason to keep a finer step: the level relaxes. The rest's
+    # depth is the one a uniform run at the finest step reaches (the contact's stiffness is
+    # the same at every step, `cell.row_factor`).
+    control = ErrorControl()
+    depth, _ = _pressed_1200_n(control)
+    assert control.tripped >= 1 and control.unresolved == 0 and control.loaded > 0
+    assert control.level < control.max_halvings
+    uniform, _ = _pressed_peg(["run.timestep_ms=0.015625"], None, push_n=1200.0, periods=30)
+    assert depth == pytest.approx(uniform, rel=0.01)
+
+
+def test_with_trip_settled_a_load_at_rest_keeps_the_finest_step_bit_for_bit():
+    # (about 3 s) The rule before issue 36's fifth session (`trip_settled`): a contact deeper
+    # than the trip refines its period even at rest, so the loaded wedge stays at the finest
+    # step, and the run is the uniform finest-step run bit for bit.
+    control = ErrorControl(config=ErrorControlConfig(trip_settled=True))
+    depth, data = _pressed_1200_n(control)
     assert control.level == control.max_halvings and control.unresolved == 0
     assert control.loaded > 0
     uniform, reference = _pressed_peg(["run.timestep_ms=0.015625"], None, push_n=1200.0, periods=30)
@@ -269,31 +288,21 @@ def test_a_contact_at_rest_under_its_load_beyond_the_limit_is_the_converged_cont
     np.testing.assert_array_equal(data.qpos, reference.qpos)
 
 
-@pytest.mark.parametrize(
-    "step_ms",
-    [
-        0.03125,
-        pytest.param(
-            0.125,
-            marks=pytest.mark.xfail(
-                strict=True,
-                reason="MuJoCo's discrete integrator computes the regulariser against the "
-                "effective metric M + h D + h^2 K, the impedance is solved for the bare "
-                "constraint mass: 1.27 k_n at 0.125 ms, 1.9 k_n at 0.5 ms at 80-100 N "
-                "(Euler: 1.000; docs/contact_model.md)",
-            ),
-        ),
-    ],
-)
-def test_a_contact_at_rest_carries_its_load_at_the_hertz_stiffness(step_ms):
+# At 0.5 ms a 600 N push from 0.3 um off the wall lands deep (the error control's case, above);
+# 100 N lands within the trip and comes to rest 1 um deep, beyond the soft start's ramp.
+@pytest.mark.parametrize(("step_ms", "push_n"), [(0.5, 100.0), (0.125, 600.0), (0.03125, 600.0)])
+def test_a_contact_at_rest_carries_its_load_at_the_hertz_stiffness(step_ms, push_n):
     # (under 1 s) An independent computation: Hertz's stiffness at the reference load
-    # (`cell.hertz`), against each contact's depth and normal force at rest under 600 N.
-    depth, data = _pressed_peg([f"run.timestep_ms={step_ms}"], None, push_n=600.0, periods=60)
+    # (`cell.hertz`), against each contact's depth and normal force at rest. Without the
+    # discrete integrator's row factor (`cell.row_factor`) the contact carries 1.27 k_n at
+    # 0.125 ms and 4.6 k_n at 0.5 ms.
+    depth, data = _pressed_peg([f"run.timestep_ms={step_ms}"], None, push_n=push_n, periods=60)
     contact = data.contact
     depths = contact.includemargin - contact.dist
     loaded = depths > 1e-6  # (beyond the soft start's ramp, 0.78 um)
     cfg = load_scenario(TABLE5, CENTRED).cell_config()
     k_n = cfg.contact.normal_stiffness_n_m(*contact_radii_m(cfg))
     normal_n = data.efc_force[contact.efc_address[loaded]]  # (an elliptic cone's normal row)
-    assert loaded.any() and normal_n.sum() > 300.0  # the wall carries the push
+    assert np.abs(data.efc_vel[contact.efc_address]).max() < 1e-6  # at rest
+    assert loaded.any() and normal_n.sum() > 0.5 * push_n  # the wall carries the push
     np.testing.assert_allclose(normal_n / (k_n * depths[loaded]), 1.0, rtol=0.05)

@@ -298,14 +298,17 @@ def test_without_sticking_friction_a_finer_step_creeps_through_the_jam():
     assert held.status == "jammed"
 
 
-def test_a_wedge_the_coarse_step_holds_is_let_go_as_at_a_finer_step():
-    # (about 4 s) Draw 7 at r/h 1 (6.75 um radial, mu 0.24, 1.7 mm/s, tilt 0.27 deg): the
-    # wedge at 4 mm holds the peg at the 0.5 ms step and lets it go at a uniform 0.25, 0.125
-    # and 0.0625 ms. Stepped at 62.5 us while it stalls (`run.error_stall_halvings`), the peg
-    # goes in as at the finer steps.
-    held = _robustness_draw("screw_1_00007", "run.error_stall_halvings=0")
-    assert held.status == "jammed" and held.depth_reached_mm < 6
-    decided = _robustness_draw("screw_1_00007")
-    assert decided.status == "inserted" and decided.is_valid
-    assert decided.refinement.stalled_periods > 0
-    assert sum(decided.refinement.periods_by_halvings[3:]) >= decided.refinement.stalled_periods
+def test_a_wedge_is_decided_at_the_coarse_step_as_at_a_finer_step():
+    # (about 6 s) Draw 7 at r/h 1 (6.75 um radial, mu 0.24, 1.7 mm/s, tilt 0.27 deg) stalls at
+    # a wedge near 4 mm and goes in at the default step, as at a uniform 0.125 ms. While the
+    # coarse step's contact carried 4.6 times Hertz's stiffness (before `cell.row_factor`) the
+    # wedge held the peg at 0.5 ms and let it go at 0.25-0.0625 ms: the stall hold (its
+    # periods at 62.5 us, `run.error_stall_halvings` 3) was what made it go in. With the hold
+    # it still does, its stalled periods stepped at 62.5 us.
+    coarse = _robustness_draw("screw_1_00007")
+    assert coarse.refinement.stalled_periods > 0  # the wedge stalls it
+    assert coarse.status == "inserted" and coarse.is_valid
+    assert _robustness_draw("screw_1_00007", *FINE).status == "inserted"
+    held = _robustness_draw("screw_1_00007", "run.error_stall_halvings=3")
+    assert held.status == "inserted" and held.is_valid
+    assert sum(held.refinement.periods_by_halvings[3:]) >= held.refinement.stalled_periods > 0

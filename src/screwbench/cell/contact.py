@@ -7,10 +7,12 @@ and the per-pair friction that puts a turned surface's anisotropy along its lay
 How a stiffness in N/m becomes MuJoCo's soft contact (MuJoCo's engine_core_constraint.c,
 `mj_makeImpedance`, measured in MuJoCo 4.1): with solref (tau, zeta) and a constant impedance d
 (solimp d0 = dmax = d), a contact point's static stiffness is F / r = m / ((1 - d) tau^2 zeta^2),
-m being the peg's mass as the constraint sees it (1 / `body_invweight0`: with mass scaling the
-armature counts). `impedance_for` solves that for d, so that the static stiffness is the
-physical one whatever the inertia and the time constant (the numerical device: how fast the
-contact responds, at least 2 timesteps).
+m being the peg's mass as the constraint's regulariser sees it: 1 / `body_invweight0` (with
+mass scaling the armature counts) over the discrete integrator's row factor at the step
+(`cell.row_factor`: MuJoCo scales the regulariser by it, and the contact would otherwise carry
+4.6 times Hertz's stiffness at 0.5 ms, 1.27 times at 0.125 ms). `physical_impedance` solves
+that for d, so that the static stiffness is the physical one whatever the inertia, the step and
+the time constant (the numerical device: how fast the contact responds, at least 2 timesteps).
 """
 
 from __future__ import annotations

@@ -8,53 +8,57 @@ landing depth grows as dt^2. A fixed fine step everywhere pays for the few steps
 happens in all the others.
 
 How. The period is stepped in chunks (`stepping.REACH_CHECK_S`, 1 ms). Where a chunk ends
-with a contact deeper than `trip_m`, the period goes back to its saved start (`mj_getState` /
-`mj_setState` with MuJoCo's warm start: `mjSTATE_INTEGRATION`) and is stepped again at half the
-step, and again at half that, up to `max_halvings` times. The level a period needed is kept
-for the next ones (a wedge that chatters at the coarse step still does a period later)
-and relaxed one halving after `relax_periods` periods in a row whose contacts stayed within
-the trip (at the finest step: within the limit, below). The decisions depend only on the
-state: the same inputs give bit-identical results.
+with a contact deeper than `trip_m` that is not at rest under its load (`settled`, below: a
+landing), the period goes back to its saved start (`mj_getState` / `mj_setState` with MuJoCo's
+warm start: `mjSTATE_INTEGRATION`) and is stepped again at half the step, and again at half
+that, up to `max_halvings` times. The level a period needed is kept for the next ones (a
+wedge that chatters at the coarse step still does a period later) and relaxed one halving
+after `relax_periods` periods in a row that did not trip (at the finest step: whose contacts
+stayed within the limit or settled, below). The decisions depend only on the state: the same
+inputs give bit-identical results.
 
 The trip derives from the converged contact, not from the clearance: the Hertz contact of a
-30 mm peg on the bore's wall settles at 0.6-1.0 um under the loads of a sliding run (measured:
-0.73 um at 100 N and 1.03 um at 300 N of side load spread over its contact points,
-`cell.probe.side_load_penetration`), so a contact deeper than `TRIP_M` (2 um) is likely one
-the step did not resolve, and the period is stepped finer. A wedge carries more on one point:
-a peg stalled against the 100 N push holds 106-114 N on a contact 2.0 um deep at 62.5 us (its
-equilibrium F / k_n at the 58 N/um Hertz stiffness, robustness draw 69; docs/robustness.md).
-What no step can resolve is the limit, `LIMIT_M`: the converged contact's equilibrium under
-200 N on one point (3.45 um at 58 N/um, rounded to 3.5; chosen above the 165 N sensor range
-and the wedges' measured loads). It is the validity limit (`sim.validity.PENETRATION_LIMIT_M`).
-A period still deeper than it at the end of its finest step is kept and counted
-(`unresolved`): the run's validity says so.
+30 mm peg on the bore's wall settles at 0.5-2 um under the loads of a sliding run (measured:
+0.92 um at 100 N and 1.97 um at 300 N of side load spread over its contact points,
+`cell.probe.side_load_penetration`), so an unsettled contact deeper than `TRIP_M` (2 um) is
+one the step did not resolve, and the period is stepped finer. A contact at rest under its
+load deeper than that is the converged contact at that load at every step, since its
+stiffness is the same at every step (`cell.row_factor`): it does not trip (`trip_settled`
+False; with it True it does, the rule until issue 36's fifth session, when the coarse step's
+contact was 4.6 times stiffer than the finer steps'; wedges and side loads above 114 N on a
+point then took their periods to 15.6 us, and the robustness benchmark 1.5 times the steps).
+A wedge carries more than the push on one point: a peg stalled against the 100 N push holds
+106-114 N on a contact 2.0 um deep (its equilibrium F / k_n at the 58 N/um Hertz stiffness,
+robustness draw 69; docs/robustness.md). What no step can resolve is the limit, `LIMIT_M`:
+the converged contact's equilibrium under 200 N on one point (3.45 um at 58 N/um, rounded to
+3.5; chosen above the 165 N sensor range and the wedges' measured loads). It is the validity
+limit (`sim.validity.PENETRATION_LIMIT_M`). A period still deeper than it, and not settled,
+at the end of its finest step is kept and counted (`unresolved`): the run's validity says so.
 
-A stall is the other place where the step decides the outcome. A peg held still against the
-push for the jam watch's time is "jammed"; whether it stays held is the friction's (which
-sticks: `ContactConfig.noslip_iterations`) and the wedge's, but at the coarse step the wedge
-can hold a peg that a finer step lets go (robustness draw 7 at r/h 1 jams at 0.5 ms and inserts
-at 0.25, 0.125 and 0.0625 ms; docs/robustness.md). While the insertion loop sees the peg
-stalling (the jam's condition held for `STALL_TIME_S`: `sim.guards.JamWatch.stalling`) the
-periods start no coarser than `stall_halvings` (`hold`), so that a jam is decided at that
-step, the fine reference's; a run that never stalls is unchanged.
+A stall is the other place where the step could decide the outcome. A peg held still against
+the push for the jam watch's time is "jammed"; whether it stays held is the friction's (which
+sticks: `ContactConfig.noslip_iterations`) and the wedge's. While the insertion loop sees the
+peg stalling (the jam's condition held for `STALL_TIME_S`: `sim.guards.JamWatch.stalling`) the
+periods start no coarser than `stall_halvings` (`hold`). Its default is 0 (off): with the
+contact's stiffness the same at every step, the coarse step decides the measured stalls as the
+fine reference does (docs/robustness.md). While the coarse step's contact was stiffer it did
+not (robustness draw 7 at r/h 1 jammed at 0.5 ms and inserted at 0.25-0.0625 ms) and the hold
+was 3 (62.5 us).
 
 What the finest step leaves deeper than the limit is not always unresolved: a contact at rest
 under its load is the converged contact at that load. A wedge carries more than the push:
 robustness draw 69 holds 106-114 N on its deepest point, a tilted peg of the jam study 1,300 N
-over ten points against a 100 N push (up to 210 N on one: 3.6 um deep at 15.6 us, its F / k_n
-within 1 %; docs/jamming.md). MuJoCo's soft contact tells such a rest row by row: its normal
-force obeys R f = a_ref - a (MuJoCo's documentation, "Computation", the force relation), a_ref
-= -B v - K' r being the reference acceleration of its spring and damper, a the constrained
-acceleration, R the regulariser; at rest (v = 0, a = 0) R f is the spring's part of a_ref
-alone. A contact is *settled* when its acceleration and its damping term are each within
-`SETTLED_TOLERANCE` of that spring's part (`settled`). A pressed peg landing after a free step
-is not (measured at the tight fit's landings, 2-21 um deep: the acceleration or the damping
-term is 1.4-2 times the spring's part; at the jam study's wedge each within 0.01). At the finest
-step a period whose contacts beyond the limit are all settled is counted `loaded`, not
-unresolved. The trip does not ask: a wedge's contact deeper than the trip takes the period to
-the finest step, where the wedge's hold is decided (jam-study draws that insert at a uniform
-0.125 and 0.0625 ms jam when their settled wedges are stepped at 62.5 us: docs/jamming.md).
-Only an elliptic cone gives a contact's normal force on one row
+over ten points against a 100 N push (up to 210 N on one: 3.6 um deep, its F / k_n within 1 %;
+docs/jamming.md). MuJoCo's soft contact tells such a rest row by row: its normal force obeys
+R f = a_ref - a (MuJoCo's documentation, "Computation", the force relation), a_ref = -B v - K' r
+being the reference acceleration of its spring and damper, a the constrained acceleration, R
+the regulariser; at rest (v = 0, a = 0) R f is the spring's part of a_ref alone. A contact is
+*settled* when its acceleration and its damping term are each within `SETTLED_TOLERANCE` of
+that spring's part (`settled`). A pressed peg landing after a free step is not (measured at
+the tight fit's landings, 2-21 um deep: the acceleration or the damping term is 1.4-2 times
+the spring's part; at the jam study's wedge each within 0.01). A period whose contacts beyond
+the limit are all settled is counted `loaded`, not unresolved; without `trip_settled` it is a
+calm period like any other. Only an elliptic cone gives a contact's normal force on one row
 (`ErrorControlConfig.loads_at_rest`); with a pyramidal cone a contact beyond the limit at the
 finest step is unresolved.
 
@@ -72,18 +76,24 @@ from dataclasses import dataclass, field
 import mujoco
 import numpy as np
 
-TRIP_M = 2e-6  # about twice the converged contact's penetration at 300 N (module docstring)
+TRIP_M = 2e-6  # the converged contact's penetration at 300 N of side load (module docstring)
 LIMIT_M = 3.5e-6  # the converged contact's equilibrium under 200 N on one point (docstring)
 # 0.5 ms -> 15.6 us; at 3 halvings (0.0625 ms) 3 of 600 robustness runs kept periods 2.3-2.5 um
 # deep, each resolved at 5 (1.7-1.8 um; docs/robustness.md; measured against the 2 um limit of
 # then, which is now the trip)
 MAX_HALVINGS = 5
 RELAX_PERIODS = 8  # periods within the trip before the step is doubled again (chosen)
-# A stalled peg's periods at 62.5 us at least (chosen: the coarsest level at which the stalls of
-# the robustness benchmark's reference sample take the fine reference's status, docs/robustness.md:
-# draw 7 at r/h 1 jams with 2, inserts with 3, 4 and 5, as at a uniform 0.25-0.0625 ms; draws 19
-# and 29 jam at every step). A wedge's stall goes finer: its contact is deeper than the trip.
-STALL_HALVINGS = 3
+# A stalled peg's periods start at this level at least (`ErrorControl.hold`). 0 (chosen): with
+# the contact's stiffness the same at every step (`cell.row_factor`), the stalls of the
+# robustness benchmark's reference sample and the jam study's draws whose status the coarse step
+# might decide otherwise take the fine reference's status at the coarse step (docs/robustness.md,
+# fifth session). It was 3 (62.5 us) while the coarse step's contact was 4.6 times stiffer: draw
+# 7 at r/h 1 jammed at 0.5 ms and inserted at 0.25-0.0625 ms.
+STALL_HALVINGS = 0
+# Whether a contact deeper than the trip but settled at its load trips (`too_deep`). False
+# (chosen, on the same measurements): a settled contact is the converged contact at its load at
+# every step; tripping on it stepped wedges and side loads above 114 N on one point at 15.6 us.
+TRIP_SETTLED = False
 # A contact is settled when its acceleration and its damping are each within this share of its
 # spring's reference acceleration (chosen: one of them is 1.4-2 times it on the tight fit's
 # landings, each within 0.01 of it on the jam study's wedge; module docstring).
@@ -104,6 +114,9 @@ class ErrorControlConfig:
         loads_at_rest: whether a contact the finest step leaves beyond the limit at rest
             under its load is the converged contact (`loaded`) rather than unresolved (module
             docstring; MuJoCo's elliptic cone, the cell's default: True).
+        trip_settled: whether a contact deeper than the trip refines the period even when it
+            is settled at its load (`settled`; False: only an unsettled one does, with
+            `loads_at_rest`).
     """
 
     trip_m: float = TRIP_M
@@ -112,6 +125,7 @@ class ErrorControlConfig:
     relax_periods: int = RELAX_PERIODS
     stall_halvings: int = STALL_HALVINGS
     loads_at_rest: bool = True
+    trip_settled: bool = TRIP_SETTLED
 
     def __post_init__(self) -> None:
         if not 0 < self.trip_m <= self.limit_m:
@@ -156,8 +170,14 @@ class ErrorControl:
         return self.config.max_halvings
 
     def too_deep(self, data: mujoco.MjData) -> bool:
-        """Whether a contact of `data` is deeper than the trip."""
-        return deepest_m(data) > self.config.trip_m
+        """Whether a contact of `data` is deeper than the trip (and, unless
+        `ErrorControlConfig.trip_settled`, not settled at its load)."""
+        config = self.config
+        if deepest_m(data) <= config.trip_m:
+            return False
+        if config.trip_settled or not config.loads_at_rest:
+            return True
+        return self._unsettled(data, config.trip_m)
 
     def _unsettled(self, data: mujoco.MjData, depth_m: float) -> bool:
         """Whether `data` has a contact deeper than `depth_m` that is not settled at rest under
@@ -197,14 +217,18 @@ class ErrorControl:
         # At the finest step a contact within the limit is the converged one (a wedge's point
         # at 110 N sits 2.0 um deep at every step): a calm period, though deeper than the trip;
         # beyond the limit it is unresolved, unless at rest under its load (`loaded`, a wedge's
-        # converged contact); neither is calm: the wedge keeps the finest step. (Counting them
-        # not calm changes 8 of the robustness benchmark's 600 runs by a period, its MuJoCo
-        # steps by 0.1 %.)
-        beyond = level == self.max_halvings and deepest_m(data) > self.config.limit_m
-        unresolved = beyond and self._unsettled(data, self.config.limit_m)
+        # converged contact). A coarser period ends beyond the limit only if its contacts
+        # there are settled (an unsettled one trips: trip <= limit), so it is loaded. With
+        # `trip_settled` neither is calm: the wedge keeps the finest step; without it a loaded
+        # period is calm, as its step did not trip.
+        deep = deepest_m(data) > self.config.limit_m
+        finest = level == self.max_halvings
+        unresolved = deep and finest and self._unsettled(data, self.config.limit_m)
+        loaded = deep and not unresolved
         self.unresolved += unresolved
-        self.loaded += beyond and not unresolved
-        if level > self.level or beyond:
+        self.loaded += loaded
+        held = unresolved or (loaded and self.config.trip_settled)
+        if level > self.level or held:
             self.level, self._calm = level, 0
         elif self.level > self._floor:
             self._calm += 1

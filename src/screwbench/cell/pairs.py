@@ -16,6 +16,7 @@ from screwbench.cell.contact import pair_friction
 from screwbench.cell.fixtures import FIXTURES
 from screwbench.cell.frames import error_transform, pose
 from screwbench.cell.peg import PegGeoms
+from screwbench.cell.row_factor import peg_contact_row_factor
 from screwbench.cell.stages import (
     PARKING_GEOM,
     PARKING_POS_M,
@@ -112,10 +113,14 @@ def contact_radii_m(cfg: CellConfig) -> tuple[float, float]:
 def _physical_impedance(
     model: mujoco.MjModel, cfg: CellConfig, timestep_s: float
 ) -> tuple[tuple[float, ...], tuple[float, float]]:
-    """(solimp, solref) of the contact model at `timestep_s`, for the peg's constraint mass."""
+    """(solimp, solref) of the contact model at `timestep_s`, for the peg's constraint mass as
+    the integrator's regulariser sees it: the bare mass (`body_invweight0`) over the discrete
+    integrator's row factor at that step (`cell.row_factor`), so that the static stiffness is
+    the physical one at every step."""
     peg = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "peg")
     mass = 1.0 / float(model.body_invweight0[peg, 0])
-    return cfg.contact.physical_impedance(contact_radii_m(cfg), mass, timestep_s)
+    rho = peg_contact_row_factor(model, timestep_s)
+    return cfg.contact.physical_impedance(contact_radii_m(cfg), mass / rho, timestep_s)
 
 
 def _rows_of(model: mujoco.MjModel, solimp: Sequence[float]) -> tuple[np.ndarray, np.ndarray]:

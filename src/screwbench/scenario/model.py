@@ -211,6 +211,7 @@ class Scenario:
                 max_halvings=self.run.error_max_halvings,
                 stall_halvings=self.run.error_stall_halvings,
                 loads_at_rest=self.cell.cone == "elliptic",
+                trip_settled=self.run.error_trip_settled,
             )
             if self.run.error_control
             else None,

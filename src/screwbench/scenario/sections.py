@@ -11,7 +11,13 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from screwbench.cell.error_control import LIMIT_M, MAX_HALVINGS, STALL_HALVINGS, TRIP_M
+from screwbench.cell.error_control import (
+    LIMIT_M,
+    MAX_HALVINGS,
+    STALL_HALVINGS,
+    TRIP_M,
+    TRIP_SETTLED,
+)
 from screwbench.errors import ConfigError
 from screwbench.units import check_bounds, param, to_file
 
@@ -128,14 +134,16 @@ class RunConfig:
     before the next are evaluated (`cell.reach`); a run is bit-identical with it off (every
     staged pair evaluated every step), only slower. A check, not a physical setting.
     `error_control`: a control period that leaves a contact deeper than `error_trip_um` (2 um,
-    about twice the converged contact's penetration at 300 N of side load; at most the
-    validity limit, 3.5 um) is stepped again from its start at half the step, up to
-    `error_max_halvings` times (`cell.error_control`); the level is kept for the periods after
-    and relaxed when they stay within the trip. A numerical device: off, a pressed peg that a
-    contact lets go of can land tens of micrometres into a wall. While the peg stalls against
-    the push (the jam's condition for 0.25 s) its periods start at `error_stall_halvings` at
-    least (3: 62.5 us), so that a jam is decided at a converged step (`cell.error_control`;
-    0: off).
+    the converged contact's penetration at 300 N of side load; at most the validity limit,
+    3.5 um) and not at rest under its load (a landing: `cell.error_control.settled`) is
+    stepped again from its start at half the step, up to `error_max_halvings` times
+    (`cell.error_control`); the level is kept for the periods after and relaxed when they
+    stay within the trip. A numerical device: off, a pressed peg that a contact lets go of can
+    land tens of micrometres into a wall. `error_trip_settled` true: a contact at rest under
+    its load deeper than the trip refines the period too (the rule before issue 36's fifth
+    session). While the peg stalls against the push (the jam's condition for 0.25 s) its
+    periods start at `error_stall_halvings` at least (0, the default: off; 3 until issue 36's
+    fifth session: 62.5 us).
     """
 
     depth_m: float = param(30.0, "mm", gt=0, le=MAX_DEPTH_MM)
@@ -153,6 +161,7 @@ class RunConfig:
     error_trip_m: float = param(1e6 * TRIP_M, "um", gt=0, le=1e6 * LIMIT_M)
     error_max_halvings: int = param(MAX_HALVINGS, ge=1, le=6)
     error_stall_halvings: int = param(STALL_HALVINGS, ge=0, le=6)
+    error_trip_settled: bool = TRIP_SETTLED
 
     def validate(self, prefix: str = "run") -> None:
         """Raise `ConfigError` naming the first invalid field."""

@@ -101,6 +101,19 @@ DEVICES: dict[str, Device] = {
         },
         "noslip 3 primal passes",
     ),
+    # the step's error control (`cell.error_control`): a trip at half the depth, and the rule
+    # before issue 36's fifth session (a settled contact trips too; a stall at 62.5 us), which
+    # refines more periods than the default does
+    "error control (2 um trip on unsettled contacts, no stall hold)": Device(
+        {
+            "trip 1 um": ["run.error_trip_um=1"],
+            "trip on settled contacts, stalls at 62.5 us": [
+                "run.error_trip_settled=true",
+                "run.error_stall_halvings=3",
+            ],
+        },
+        "trip on settled contacts, stalls at 62.5 us",
+    ),
     "contact time constant (2 timesteps, 1 ms)": Device(
         {"tau 0.5 ms": ["cell.contact.timeconst_ms=0.5"]}, "tau 0.5 ms"
     ),
