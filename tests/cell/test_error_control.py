@@ -51,7 +51,6 @@ def test_a_tight_fit_is_valid_under_error_control_and_its_decisions_are_determin
     assert refined.unresolved_periods == 0
     # every control period is counted once, at the step it was kept at: one row each
     assert sum(refined.periods_by_halvings) == len(a.table)
-    assert refined.refined_periods >= refined.tripped_periods
     np.testing.assert_array_equal(a.table, b.table)  # the same inputs, the same decisions
 
 

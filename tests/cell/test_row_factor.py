@@ -6,7 +6,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from screwbench.cell.row_factor import row_factor
+from screwbench.cell.row_factor import peg_contact_row_factor, row_factor
 
 MASS_KG, SPRING_N_M, DAMPING_N_S_M = 0.5, 2.0e4, 10.0
 
@@ -38,6 +38,46 @@ def test_the_factor_of_a_slide_is_its_mass_over_the_effective_metric(timestep_s)
     h = timestep_s
     expected = MASS_KG / (MASS_KG + h * DAMPING_N_S_M + h**2 * SPRING_N_M)
     np.testing.assert_allclose(rho, expected, rtol=1e-9)
+
+
+def test_the_factor_of_a_row_over_two_dofs_weighs_each_by_its_jacobian():
+    # Two slides in series (a carriage and a slider on it): a row along the slider has J = [1,
+    # 1] and the mass matrix [[m1 + m2, m2], [m2, m2]]; closed form with its diagonal from
+    # mj_fullM and each DOF's damping and spring: sum J^2 / (M_cc + h b_c + h^2 k_c) over
+    # sum J^2 / M_cc.
+    h, (m1, m2), (b1, b2), (k1, k2) = 5e-4, (2.0, 0.5), (30.0, 10.0), (1e5, 2e4)
+    model = mujoco.MjModel.from_xml_string(f"""
+    <mujoco>
+      <option timestep="{h}" integrator="discrete" gravity="0 0 0"/>
+      <worldbody>
+        <body name="carriage">
+          <joint type="slide" axis="1 0 0" stiffness="{k1}" damping="{b1}"/>
+          <geom type="box" size="0.01 0.01 0.01" mass="{m1}"/>
+          <body name="slider">
+            <joint type="slide" axis="1 0 0" stiffness="{k2}" damping="{b2}"/>
+            <geom type="sphere" size="0.005" mass="{m2}"/>
+          </body>
+        </body>
+      </worldbody>
+    </mujoco>""")
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    full = np.zeros((2, 2))
+    mujoco.mj_fullM(model, data, full)
+    np.testing.assert_allclose(np.diag(full), [m1 + m2, m2])
+    s = np.array([h * b1 + h**2 * k1, h * b2 + h**2 * k2])
+    expected = np.sum(1.0 / (np.diag(full) + s)) / np.sum(1.0 / np.diag(full))
+    np.testing.assert_allclose(row_factor(model, data, np.ones((1, 2))), expected, rtol=1e-9)
+
+
+def test_the_peg_contacts_factor_rises_to_one_as_the_step_shrinks(irb_cell):
+    # h D + h^2 K vanishes against M as h -> 0; the model's own step is left as it was.
+    model = irb_cell.model
+    compiled = model.opt.timestep
+    rho = [peg_contact_row_factor(model, 5e-4 / 2**k) for k in range(6)]
+    assert model.opt.timestep == compiled
+    assert all(0 < a < b < 1 for a, b in zip(rho, rho[1:], strict=False))
+    assert rho[-1] > 0.99  # 15.6 us
 
 
 def test_the_factor_is_one_under_another_integrator():

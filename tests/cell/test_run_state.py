@@ -181,3 +181,25 @@ def test_a_run_leaves_the_cells_compiled_model_as_built(alone, monkeypatch):
     assert run.model.opt.timestep == cell.config.timestep_s  # (home is above the mouth)
     assert not np.array_equal(run.model.pair_geom1, cell.model.pair_geom1)
     assert np.array_equal(_snapshot(cell)["pair_geom1"], built["pair_geom1"])
+
+
+def test_a_run_at_the_mouth_step_has_the_contact_of_a_run_at_that_step():
+    # (about 1 s) The mouth's finer step (`run.mouth_timestep_ms`) gives the pairs the contact
+    # a run at that step uniformly has (its time constant, the integrator's row factor at that
+    # step: the same static stiffness): an independent computation, the impedance a cell
+    # compiled at a uniform 0.125 ms gives its pairs. Out of the mouth, the base step's again.
+    from screwbench.cell.frames import pose
+    from screwbench.cell.probe import place_tool
+
+    table5 = SCENARIOS / "table5.yaml"
+    cell = build_cell(load_scenario(table5, ["run.mouth_timestep_ms=0.125"]).cell_config())
+    uniform = build_cell(load_scenario(table5, ["run.timestep_ms=0.125"]).cell_config())
+    run = RunState(cell)
+    for depth_m, step_s, reference in ((0.3e-3, 0.125e-3, uniform), (10e-3, 0.5e-3, cell)):
+        place_tool(run, cell.T_world_hole @ pose(np.eye(3), np.array([0.0, 0.0, depth_m])))
+        run.stage_contacts()
+        assert run.model.opt.timestep == step_s
+        for name in ("pair_solref", "pair_solimp", "geom_solref", "geom_solimp"):
+            np.testing.assert_allclose(
+                getattr(run.model, name), getattr(reference.model, name), rtol=1e-12
+            )

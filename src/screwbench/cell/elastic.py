@@ -106,8 +106,9 @@ def patch_impedance(
 ) -> tuple[tuple[float, ...], tuple[float, float]]:
     """(solimp, solref) of a peg/patch contact of constraint mass `mass_kg`: the contact
     model's constant-impedance form (`ContactConfig.physical_impedance`) with the bore's
-    `contact_stiffness_n_m`, so that its static stiffness barely moves with the time step,
-    ramping in from d = 0.5 at touch over the penetration of `PATCH_LOAD_N`."""
+    `contact_stiffness_n_m`, ramping in from d = 0.5 at touch over the penetration of
+    `PATCH_LOAD_N` (for the bare mass: the discrete integrator's row factor, which the peg's
+    pairs are solved for, `cell.row_factor`, is not applied here)."""
     stiff = dataclasses.replace(
         contact, stiffness_n_m=bore.contact_stiffness_n_m, reference_load_n=PATCH_LOAD_N
     )

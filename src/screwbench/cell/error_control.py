@@ -27,6 +27,10 @@ stiffness is the same at every step (`cell.row_factor`): it does not trip (`trip
 False; with it True it does, the rule until issue 36's fifth session, when the coarse step's
 contact was 4.6 times stiffer than the finer steps'; wedges and side loads above 114 N on a
 point then took their periods to 15.6 us, and the robustness benchmark 1.5 times the steps).
+"The same at every step" holds for the lateral rows, which carry the window's two-point
+contact; one row factor serves every row (`cell.row_factor`), so an axial row (the floor)
+carries 0.55 k_n at 0.5 ms and 0.88 at 0.125 ms, a 45 deg one (the chamfer) 0.87 and 0.97:
+there a settled contact at the coarse step sits up to 15 % deeper than at a fine one.
 A wedge carries more than the push on one point: a peg stalled against the 100 N push holds
 106-114 N on a contact 2.0 um deep (its equilibrium F / k_n at the 58 N/um Hertz stiffness,
 robustness draw 69; docs/robustness.md). What no step can resolve is the limit, `LIMIT_M`:
@@ -82,7 +86,7 @@ LIMIT_M = 3.5e-6  # the converged contact's equilibrium under 200 N on one point
 # deep, each resolved at 5 (1.7-1.8 um; docs/robustness.md; measured against the 2 um limit of
 # then, which is now the trip)
 MAX_HALVINGS = 5
-RELAX_PERIODS = 8  # periods within the trip before the step is doubled again (chosen)
+RELAX_PERIODS = 8  # periods in a row that did not trip before the step is doubled (chosen)
 # A stalled peg's periods start at this level at least (`ErrorControl.hold`). 0 (chosen): with
 # the contact's stiffness the same at every step (`cell.row_factor`), the stalls of the
 # robustness benchmark's reference sample and the jam study's draws whose status the coarse step
@@ -92,7 +96,8 @@ RELAX_PERIODS = 8  # periods within the trip before the step is doubled again (c
 STALL_HALVINGS = 0
 # Whether a contact deeper than the trip but settled at its load trips (`too_deep`). False
 # (chosen, on the same measurements): a settled contact is the converged contact at its load at
-# every step; tripping on it stepped wedges and side loads above 114 N on one point at 15.6 us.
+# every step (on lateral rows: module docstring); tripping on it stepped wedges and side loads
+# above 114 N on one point at 15.6 us.
 TRIP_SETTLED = False
 # A contact is settled when its acceleration and its damping are each within this share of its
 # spring's reference acceleration (chosen: one of them is 1.4-2 times it on the tight fit's
@@ -105,10 +110,11 @@ class ErrorControlConfig:
     """How the step is controlled (module docstring; the scenario's `run.error_*` keys).
 
     Attributes:
-        trip_m: a contact deeper than this at a chunk's end refines the period.
+        trip_m: a contact deeper than this at a chunk's end, and not settled at its load (unless
+            `trip_settled`), refines the period.
         limit_m: a period deeper than this at its finest step is unresolved.
         max_halvings: how many times the step may be halved.
-        relax_periods: periods in a row within the trip before the step is doubled again.
+        relax_periods: periods in a row that did not trip before the step is doubled again.
         stall_halvings: the level a stalled peg's periods start at, at least (`hold`; 0:
             a stall is stepped as any other period).
         loads_at_rest: whether a contact the finest step leaves beyond the limit at rest

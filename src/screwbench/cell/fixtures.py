@@ -34,7 +34,9 @@ exactly one contact: a small sphere on a radial slide joint of stiffness K, rest
 inner surface on the bore circle. A peg of local radius r(z) pushes it out by r(z) - r_h, so
 the patch presses with N = K (r(z) - r_h): p = E_e delta / r_h summed over the bore. The
 peg/patch contact itself is a stiff numerical contact (`ElasticBore.contact_stiffness_n_m`,
-~110 K, the same at any time step: `cell.elastic.patch_impedance`), so the friction cone, not
+~110 K, `cell.elastic.patch_impedance`, solved for the bare constraint mass: the discrete
+integrator's row factor, `cell.row_factor`, stiffens it at coarse steps, not corrected; it is a
+numerical contact), so the friction cone, not
 the spring, decides the split of sliding friction (Eq. 9-10). The patch mass
 is numerical (`ElasticBore.patch_mass_kg`: a spring-mass resonance far above the 1.11 Hz
 reciprocation, and light: MuJoCo's soft cone pushes a sliding contact apart by a shift that

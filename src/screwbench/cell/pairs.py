@@ -146,23 +146,35 @@ def set_contact_impedance(model: mujoco.MjModel, cfg: CellConfig) -> tuple[float
 
 
 class ContactAtStep:
-    """The physical contact's impedance at each of a run's steps (the timestep halved 0, 1,
-    ... times), for a contact whose time constant is 2 steps (`ContactConfig.timeconst_s` None;
-    a set one is the same at every step): a finer step makes a faster contact, as a run at that
-    step uniformly would have it; the static stiffness is the same at every step
-    (`ContactConfig.physical_impedance`). `apply(level)` writes one of them into the run's model
-    (the error control's finer steps, `cell.error_control`; the run's own copy: `cell.run_state`).
+    """The physical contact's impedance at each MuJoCo step a run takes (its base step, the
+    mouth's, the error control's halvings: `cell.run_state`, `cell.error_control`), as a run
+    at that step uniformly would have it: the time constant 2 of its steps
+    (`ContactConfig.timeconst_s` None; a set one is the same at every step) and the mass
+    over the discrete integrator's row factor at that step (`cell.row_factor`), so that the
+    static stiffness is the same at every step (`ContactConfig.physical_impedance`).
+    `apply(timestep_s)` writes it into the run's model (the run's own copy:
+    `cell.run_state`); each step's impedance is computed once.
+
+    Args:
+        model: the run's model, at the step it was compiled with (its physical pairs carry
+            that step's impedance: `set_contact_impedance`).
+        cfg: the cell's configuration.
     """
 
-    def __init__(self, model: mujoco.MjModel, cfg: CellConfig, halvings: int) -> None:
+    def __init__(self, model: mujoco.MjModel, cfg: CellConfig) -> None:
         dt = model.opt.timestep
-        self._pairs, self._geoms = _rows_of(model, _physical_impedance(model, cfg, dt)[0])
-        self._levels = [_physical_impedance(model, cfg, dt / 2**k) for k in range(halvings + 1)]
-        self._model = model
+        compiled = _physical_impedance(model, cfg, dt)
+        self._pairs, self._geoms = _rows_of(model, compiled[0])
+        self._at: dict[float, tuple[tuple[float, ...], tuple[float, float]]] = {dt: compiled}
+        self._model, self._cfg = model, cfg
 
-    def apply(self, level: int) -> None:
-        """Give the physical pairs and geoms the impedance at the step halved `level` times."""
-        solimp, solref = self._levels[level]
+    def apply(self, timestep_s: float) -> None:
+        """Give the physical pairs and geoms the impedance at the step `timestep_s`."""
+        impedance = self._at.get(timestep_s)
+        if impedance is None:
+            impedance = _physical_impedance(self._model, self._cfg, timestep_s)
+            self._at[timestep_s] = impedance
+        solimp, solref = impedance
         m, pairs, geoms = self._model, self._pairs, self._geoms
         m.pair_solimp[pairs], m.pair_solref[pairs] = solimp, solref
         m.geom_solimp[geoms], m.geom_solref[geoms] = solimp, solref

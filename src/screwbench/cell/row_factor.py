@@ -34,9 +34,17 @@ PEG_BODY, PEG_TIP_SITE, HOME_KEY = "peg", "peg_tip", "home"
 
 
 def row_factor(model: mujoco.MjModel, data: mujoco.MjData, jac_rows: np.ndarray) -> np.ndarray:
-    """rho of each constraint row of Jacobian `jac_rows` (rows x nv) in the state of `data`
-    (forward dynamics computed at the step it is for: `efm_sdiag` scales with it); 1 for every
-    row under another integrator (module docstring)."""
+    """rho of constraint rows (module docstring).
+
+    Args:
+        model: the model, whose integrator decides (any but `discrete`: 1 for every row).
+        data: its state, forward dynamics computed at the step the factor is for
+            (`efm_sdiag` scales with it).
+        jac_rows: the rows' Jacobians (rows x nv, or one row of nv).
+
+    Returns:
+        rho of each row, in (0, 1].
+    """
     rows = np.atleast_2d(jac_rows)
     if model.opt.integrator != mujoco.mjtIntegrator.mjINT_DISCRETE:
         return np.ones(len(rows))
@@ -49,9 +57,16 @@ def row_factor(model: mujoco.MjModel, data: mujoco.MjData, jac_rows: np.ndarray)
 
 
 def peg_contact_row_factor(model: mujoco.MjModel, timestep_s: float) -> float:
-    """rho of the peg's contacts at `timestep_s`: a lateral row at the peg's tip, in the home
-    pose, forward dynamics computed at that step (module docstring). The model is left as it
-    was."""
+    """rho of the peg's contacts at a step (module docstring).
+
+    Args:
+        model: a cell's model (its `peg` body, `peg_tip` site and `home` key); left as it was.
+        timestep_s: the MuJoCo step the factor is for.
+
+    Returns:
+        The mean rho of the two lateral rows (the peg frame's x and y) at the peg's tip, in the
+        home pose, forward dynamics computed at `timestep_s`.
+    """
     data = mujoco.MjData(model)
     saved = model.opt.timestep
     model.opt.timestep = timestep_s

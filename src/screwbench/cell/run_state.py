@@ -4,7 +4,7 @@ while it steps (Pinocchio's model and data, mjlab's Entity and EntityData).
 
 What a run switches is MuJoCo model data, not state: the staged pairs' geoms (`cell.stages`,
 `pair_geom1/2`), the step (finer in the mouth, `CellConfig.mouth_timestep_s`, and under error
-control, `cell.error_control`), the contact's impedance at a refined step
+control, `cell.error_control`), the contact's impedance at each step it takes
 (`cell.pairs.ContactAtStep`, `pair/geom_solref/solimp`), the sensors' disable flag within a
 period (`cell.stepping`) and the arm's table test (`cell.workload.TableReach`,
 `geom_contype`). MjData has no switch for a pair or the step, so a run steps its own copy of
@@ -21,6 +21,7 @@ import copy
 import mujoco
 
 from screwbench.cell.handle import Cell
+from screwbench.cell.pairs import ContactAtStep
 from screwbench.cell.stages import ContactStages
 from screwbench.cell.workload import TableReach
 from screwbench.robots.arm_builder import ARM_CONTYPE
@@ -38,6 +39,8 @@ class RunState:
         cell: the cell.
         model: the run's model, which the run's switches and stepper write.
         data: the run's MjData.
+        contact: the physical contact's impedance at each step the run takes
+            (`cell.pairs.ContactAtStep`).
         stages: the run's contact stages (None without staged pairs: `cell.stages`).
         table_reach: the arm's table test, off while no link can reach the table (None
             without `prune_pairs`: `cell.workload`).
@@ -47,6 +50,9 @@ class RunState:
         self.cell = cell
         self.model = model = copy.copy(cell.model)
         self.data = data = mujoco.MjData(model)
+        # the physical contact's impedance at each step the run takes (built before a stage
+        # switches the step: the model is at the step it was compiled with)
+        self.contact = ContactAtStep(model, cell.config)
         self.stages: ContactStages | None = cell.contact_stages(model, data)
         self.table_reach = TableReach.of(model, ARM_CONTYPE) if cell.config.prune_pairs else None
         mujoco.mj_resetDataKeyframe(model, data, model.key("home").id)
@@ -68,4 +74,7 @@ class RunState:
         config = self.cell.config
         if config.mouth_timestep_s is not None:
             mouth = self.stages.active is not None and self.stages.active[0]
-            self.model.opt.timestep = config.mouth_timestep_s if mouth else config.timestep_s
+            timestep_s = config.mouth_timestep_s if mouth else config.timestep_s
+            if timestep_s != self.model.opt.timestep:
+                self.model.opt.timestep = timestep_s
+                self.contact.apply(timestep_s)  # the contact as a run at that step has it

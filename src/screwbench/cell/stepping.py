@@ -105,10 +105,8 @@ class Stepper:
         self.steps_taken = 0  # MuJoCo steps, those of periods stepped again included
         self._state = np.empty(mujoco.mj_stateSize(self.model, _STATE))
         self.error_control = error_control
-        # the contact at each of the error control's steps (its time constant follows the step)
-        self._contact: ContactAtStep | None = None
-        if error_control is not None and cell.config.contact.timeconst_s is None:
-            self._contact = ContactAtStep(self.model, cell.config, error_control.max_halvings)
+        # the contact at each of the error control's steps, as a run at that step has it
+        self._contact: ContactAtStep | None = run.contact if error_control is not None else None
         self._warning_number = data.warning.number  # a view into `data`
         self._warnings = np.zeros_like(self._warning_number)
         # the sensor's raw reading and the orientation of its site: views into `data`
@@ -171,9 +169,10 @@ class Stepper:
 
     def _step_controlled(self, stages: ContactStages | None) -> None:
         """One period under error control (`cell.error_control`): in chunks at the control's
-        present level of refinement; a chunk that leaves a contact deeper than the trip sends
-        the period back to its start, one level finer, up to the finest (where it is kept
-        and counted unresolved). A period outrunning the pruned pairs is stepped again at the
+        present level of refinement; a chunk that leaves a contact deeper than the trip (and not
+        settled at its load: `ErrorControl.too_deep`) sends the period back to its start, one
+        level finer, up to the finest (where it is kept, and counted unresolved if beyond the
+        limit and not settled). A period outrunning the pruned pairs is stepped again at the
         same level with every pair of the stage on."""
         control = self.error_control
         assert control is not None
@@ -224,7 +223,7 @@ class Stepper:
         if level:
             opt.timestep = dt / (1 << level)
             if self._contact is not None:
-                self._contact.apply(level)
+                self._contact.apply(opt.timestep)
         try:
             while done < substeps:
                 n = min(chunk, substeps - done)
@@ -246,7 +245,7 @@ class Stepper:
             if level:
                 opt.timestep = dt
                 if self._contact is not None:
-                    self._contact.apply(0)
+                    self._contact.apply(dt)
             self.step_time_s += spent
             self.steps_taken += done
         return result

@@ -138,7 +138,7 @@ class RunConfig:
     3.5 um) and not at rest under its load (a landing: `cell.error_control.settled`) is
     stepped again from its start at half the step, up to `error_max_halvings` times
     (`cell.error_control`); the level is kept for the periods after and relaxed when they
-    stay within the trip. A numerical device: off, a pressed peg that a contact lets go of can
+    do not trip. A numerical device: off, a pressed peg that a contact lets go of can
     land tens of micrometres into a wall. `error_trip_settled` true: a contact at rest under
     its load deeper than the trip refines the period too (the rule before issue 36's fifth
     session). While the peg stalls against the push (the jam's condition for 0.25 s) its
