@@ -355,18 +355,20 @@ def test_hidden_sets_are_recovered_and_a_held_out_setting_predicted(tmp_path):
 
 
 def test_a_fit_whose_runs_are_outside_the_models_validity_says_so(tmp_path):
-    """At a 2 ms step without the step's error control the fit's runs press 20-27 um into a
-    20 um clearance's wall (the penetration limit is 3.5 um, `sim.validity`): the result,
-    calibration.json, calibrated.yaml and calibration.html say the fitted values' runs are
-    outside the model's validity."""
+    """With a contact 30 times softer than Hertz's (2 N/um) and without the step's error
+    control the fit's runs press their contacts deeper than the penetration limit (3.5 um, the
+    Hertz contact's under 200 N: `sim.validity`): the result, calibration.json,
+    calibrated.yaml and calibration.html say the fitted values' runs are outside the model's
+    validity. (A 2 ms step did it while the coarse step's contact was stiffer than Hertz's:
+    since `cell.row_factor` its runs are valid.)"""
     log = _log(tmp_path, [*SHORT, "controller.strategy=linear"], seed=3)
     hole = [s for s in SHORT if s.startswith("misalignment.hole")]
-    coarse = ["run.timestep_ms=2", "run.mouth_timestep_ms=2", "run.error_control=false"]
+    soft = ["cell.contact.stiffness_n_m=2e6", "run.error_control=false"]
     command = dict(
         fit=["cell.friction"],
         out=tmp_path / "cal",
         workers=2,
-        fixed=[*hole, *coarse],
+        fixed=[*hole, *soft],
         max_evaluations=2,
     )
     cal = calibrate(TABLE5, [log], **command)

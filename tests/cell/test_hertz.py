@@ -49,8 +49,12 @@ def test_table5_s_edge_on_the_bore_is_a_long_thin_ellipse():
 def test_the_compiled_contact_has_the_hertz_stiffness_at_any_inertia(irb_cell):
     """MuJoCo's static stiffness of a contact point, F / r = m d^2 K / (1 - d) (the impedance
     at the reference approach, K = k / dmax^2 of the direct-form solref), is the Hertz value
-    whatever the peg's constraint mass (physical here; 100x heavier with mass scaling)."""
+    whatever the peg's constraint mass (physical here; 100x heavier with mass scaling). The
+    compiled pairs are solved for the mass the discrete integrator's regulariser sees, 1 /
+    (`body_invweight0` rho) (`cell.row_factor`; the static stiffness this gives at rest:
+    tests/cell/test_error_control.py)."""
     from screwbench.cell.pairs import contact_radii_m
+    from screwbench.cell.row_factor import peg_contact_row_factor
 
     cfg = irb_cell.config
     k_hertz = cfg.contact.normal_stiffness_n_m(*contact_radii_m(cfg))
@@ -62,4 +66,7 @@ def test_the_compiled_contact_has_the_hertz_stiffness_at_any_inertia(irb_cell):
     peg = m.body("peg").id
     d = m.pair_solimp[0, 1]
     K = -m.pair_solref[0, 0] / d**2
-    assert d * d * K / (1 - d) / m.body_invweight0[peg, 0] == pytest.approx(k_hertz, rel=1e-9)
+    rho = peg_contact_row_factor(m, m.opt.timestep)
+    assert 0.2 < rho < 0.25  # (0.5 ms: the compliance chain's h^2 K is ~4 times its mass)
+    seen_mass = 1.0 / (m.body_invweight0[peg, 0] * rho)
+    assert d * d * K / (1 - d) * seen_mass == pytest.approx(k_hertz, rel=1e-9)
