@@ -256,8 +256,10 @@ def test_a_chamfer_crossing_that_passes_through_is_said_and_the_error_control_re
 
 @pytest.mark.slow
 def test_a_uniformly_finer_step_and_libccd_also_resolve_the_crossing():
-    # (about 25 s)
-    fine = _jam_draw(UNIFORM_STEP, NO_CONTROL, "run.timestep_ms=0.25")
+    # (about 25 s) A uniform 0.125 ms step keeps it at 3.2 um (0.0625 ms: 1.7 um). A uniform
+    # 0.25 ms step resolved it while its contact was 1.8 times Hertz's stiffness; at Hertz's
+    # (`cell.row_factor`) it passes 7.7 um into the wall there.
+    fine = _jam_draw(UNIFORM_STEP, NO_CONTROL, "run.timestep_ms=0.125")
     assert not passed_through(fine.invalid_reasons) and fine.max_penetration_mm < 0.005
     mpr = _jam_draw(UNIFORM_STEP, NO_CONTROL, "cell.contact.native_ccd=false")
     assert not passed_through(mpr.invalid_reasons) and mpr.max_penetration_mm < 0.005

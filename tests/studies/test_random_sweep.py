@@ -84,9 +84,10 @@ def test_eq42_inserts_as_often_as_linear_and_the_driven_screw_slips_instead_of_a
 @pytest.mark.slow
 def test_the_jam_boundary_with_eq42_on_the_achieved_dz(tmp_path):
     """One azimuth (40 deg), mu = 0.15, hole tilt 0.6-2.0 deg in 0.2 deg steps, Eq. 42 on the
-    achieved dz: measured, the largest tilt inserted is 1.0 deg for linear and r/h 0.5 and 1,
-    1.2 deg for r/h 2 (Eq. 9's mu / mu_a would move it by 1.12, 1.41, 2.24); every tilt below
-    it inserts too."""
+    achieved dz: measured, the largest tilt inserted is 1.0 deg for linear and every r/h (Eq.
+    9's mu / mu_a would move it by 1.12, 1.41, 2.24); every tilt below it inserts too. (r/h 2
+    inserted at 1.2 deg while the coarse step's contact was 4.6 times Hertz's stiffness; at
+    Hertz's, `cell.row_factor`, it jams at 3.0 mm there, as at a uniform 0.125 ms step.)"""
     spec = load_sweep_file(SWEEP)
     tilts = np.round(np.arange(0.6, 2.01, 0.2), 2)
     draw = ["misalignment.hole_tilt_azimuth_deg=40", "cell.friction=0.15"]
@@ -112,7 +113,8 @@ def test_the_jam_boundary_with_eq42_on_the_achieved_dz(tmp_path):
         n = inserted.index(False) if False in inserted else len(inserted)
         assert not any(inserted[n:]), (k, inserted)  # no insertion above the first jam
         boundary[k] = tilts[n - 1] if n else 0.0
-    assert boundary[0.0] <= boundary[0.5] <= boundary[1.0] < boundary[2.0], boundary
+    assert boundary[0.0] == 1.0, boundary
+    assert boundary[0.0] <= boundary[0.5] <= boundary[1.0] <= boundary[2.0], boundary
 
 
 SCENARIO = SCENARIOS / "clearance_linear.yaml"
