@@ -41,10 +41,11 @@ def test_the_factor_of_a_slide_is_its_mass_over_the_effective_metric(timestep_s)
 
 
 def test_the_factor_of_a_row_over_two_dofs_weighs_each_by_its_jacobian():
-    # Two slides in series (a carriage and a slider on it): a row along the slider has J = [1,
-    # 1] and the mass matrix [[m1 + m2, m2], [m2, m2]]; closed form with its diagonal from
-    # mj_fullM and each DOF's damping and spring: sum J^2 / (M_cc + h b_c + h^2 k_c) over
-    # sum J^2 / M_cc.
+    # Two slides in series (a carriage along x, a slider on it at 45 deg): a row along x at the
+    # slider has J = [1, 1 / sqrt 2] and the mass matrix [[m1 + m2, m2 / sqrt 2], [m2 / sqrt 2,
+    # m2]] (its off-diagonal unlike its diagonal, so a wrong index into MuJoCo's sparse M
+    # shows); closed form with the diagonal from mj_fullM and each DOF's damping and spring:
+    # sum J^2 / (M_cc + h b_c + h^2 k_c) over sum J^2 / M_cc.
     h, (m1, m2), (b1, b2), (k1, k2) = 5e-4, (2.0, 0.5), (30.0, 10.0), (1e5, 2e4)
     model = mujoco.MjModel.from_xml_string(f"""
     <mujoco>
@@ -54,7 +55,7 @@ def test_the_factor_of_a_row_over_two_dofs_weighs_each_by_its_jacobian():
           <joint type="slide" axis="1 0 0" stiffness="{k1}" damping="{b1}"/>
           <geom type="box" size="0.01 0.01 0.01" mass="{m1}"/>
           <body name="slider">
-            <joint type="slide" axis="1 0 0" stiffness="{k2}" damping="{b2}"/>
+            <joint type="slide" axis="1 1 0" stiffness="{k2}" damping="{b2}"/>
             <geom type="sphere" size="0.005" mass="{m2}"/>
           </body>
         </body>
@@ -64,10 +65,11 @@ def test_the_factor_of_a_row_over_two_dofs_weighs_each_by_its_jacobian():
     mujoco.mj_forward(model, data)
     full = np.zeros((2, 2))
     mujoco.mj_fullM(model, data, full)
-    np.testing.assert_allclose(np.diag(full), [m1 + m2, m2])
+    np.testing.assert_allclose(full, [[m1 + m2, m2 / 2**0.5], [m2 / 2**0.5, m2]], rtol=1e-12)
+    jac = np.array([1.0, 2**-0.5])
     s = np.array([h * b1 + h**2 * k1, h * b2 + h**2 * k2])
-    expected = np.sum(1.0 / (np.diag(full) + s)) / np.sum(1.0 / np.diag(full))
-    np.testing.assert_allclose(row_factor(model, data, np.ones((1, 2))), expected, rtol=1e-9)
+    expected = np.sum(jac**2 / (np.diag(full) + s)) / np.sum(jac**2 / np.diag(full))
+    np.testing.assert_allclose(row_factor(model, data, jac), expected, rtol=1e-9)
 
 
 def test_the_peg_contacts_factor_rises_to_one_as_the_step_shrinks(irb_cell):
